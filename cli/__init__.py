@@ -1,0 +1,1 @@
+"""The ``gr1patch`` command line (click).  Nothing imports this package."""

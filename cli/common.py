@@ -1,0 +1,109 @@
+"""Shared CLI plumbing: exit codes, error reporting, atomic output, options."""
+
+from __future__ import annotations
+
+import functools
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+import click
+
+from gr1patch.grammar.ast import InitMode
+from gr1patch.grammar.errors import InputError
+
+# gr1c's exit codes, so scripts written for gr1c keep working.
+EXIT_OK = 0
+EXIT_NEGATIVE = 1
+EXIT_BAD_INPUT = 2
+EXIT_UNREALIZABLE = 3
+
+
+def fail_input(message: str) -> None:
+    """Report bad input (no position known) and exit 2."""
+    click.echo(f"gr1patch: error: {message}", err=True)
+    sys.exit(EXIT_BAD_INPUT)
+
+
+def guarded(fn: Callable) -> Callable:
+    """Turn InputError into its message and exit code 2, never a traceback."""
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        try:
+            return fn(*args, **kwargs)
+        except InputError as e:
+            click.echo(e.format(), err=True)
+            sys.exit(EXIT_BAD_INPUT)
+        except OSError as e:
+            name = getattr(e, "filename", None)
+            where = f"{name}: " if name else ""
+            click.echo(f"gr1patch: error: {where}{e.strerror or e}", err=True)
+            sys.exit(EXIT_BAD_INPUT)
+
+    return wrapper
+
+
+def read_input(path: str) -> tuple[str, str]:
+    """(text, display name) of a file argument; ``-`` is standard input."""
+    if path == "-":
+        return sys.stdin.read(), "<stdin>"
+    try:
+        return Path(path).read_text(encoding="utf-8"), path
+    except UnicodeDecodeError:
+        raise InputError("file is not UTF-8 text", path)
+
+
+def write_output(text: str, path: str | None) -> None:
+    """Write ``text`` to ``path`` atomically (temp file + rename), or stdout."""
+    if path is None or path == "-":
+        click.echo(text, nl=not text.endswith("\n"))
+        return
+    target = Path(path)
+    directory = target.parent if str(target.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=directory)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+class InitModeType(click.ParamType):
+    """``--init`` value, case-insensitive, gr1c's names."""
+
+    name = "init"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, InitMode):
+            return value
+        try:
+            return InitMode.parse(value)
+        except ValueError as e:
+            self.fail(str(e), param, ctx)
+
+
+init_option = click.option(
+    "--init",
+    "init",
+    type=InitModeType(),
+    default="ALL_ENV_EXIST_SYS_INIT",
+    show_default=True,
+    help="Interpretation of ENVINIT/SYSINIT: ALL_ENV_EXIST_SYS_INIT, ALL_INIT or ONE_SIDE_INIT.",
+)
+
+bdd_option = click.option(
+    "--bdd",
+    "bdd",
+    type=click.Choice(["cudd", "autoref"]),
+    default=None,
+    envvar="GR1PATCH_BDD",
+    help="BDD backend (default: cudd when importable, else autoref; env GR1PATCH_BDD).",
+)

@@ -1,0 +1,43 @@
+"""Entry point of the ``gr1patch`` program: the click group and its commands."""
+
+from __future__ import annotations
+
+import sys
+from importlib.metadata import PackageNotFoundError, version
+
+import click
+
+from .common import EXIT_BAD_INPUT
+
+
+def _version() -> str:
+    try:
+        return version("gr1patch")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(_version(), "--version", prog_name="gr1patch")
+def cli() -> None:
+    """GR(1) synthesis for gr1c-style specifications, with local strategy patching."""
+
+
+def main() -> None:
+    """Console-script entry: click's usage errors exit 2, as gr1c's do."""
+    try:
+        cli.main(standalone_mode=False)
+    except click.exceptions.Abort:
+        click.echo("Aborted.", err=True)
+        sys.exit(1)
+    except click.UsageError as e:
+        e.show()
+        sys.exit(EXIT_BAD_INPUT)
+    except click.ClickException as e:
+        e.show()
+        sys.exit(e.exit_code)
+    except click.exceptions.Exit as e:
+        sys.exit(e.exit_code)
+
+
+# Each command lives in its own module; register it here.

@@ -1,0 +1,96 @@
+"""Diagnostics for people: errors and warnings that name file, line, column.
+
+Every problem with user input (spec, edc, strategy file) is raised as an
+``InputError`` (or a subclass); the CLI turns it into exit code 2 and the
+text of ``InputError.format()``:
+
+    spec.spc:3:14: error: expected ';' to end the SYSTRANS section, found 'SYSGOAL:'
+      SYSTRANS: [] x
+                   ^
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """One message about a place in a file (``line``/``column`` 0 = unknown)."""
+
+    severity: str  # "error" or "warning"
+    message: str
+    file: str
+    line: int = 0
+    column: int = 0
+    source_line: str | None = None
+
+    def format(self) -> str:
+        where = self.file
+        if self.line:
+            where += f":{self.line}"
+            if self.column:
+                where += f":{self.column}"
+        text = f"{where}: {self.severity}: {self.message}"
+        if self.source_line is not None and self.line:
+            src = self.source_line.rstrip("\n").replace("\t", " ")
+            text += f"\n  {src}"
+            if self.column:
+                text += "\n  " + " " * (self.column - 1) + "^"
+        return text
+
+
+def source_line(text: str | None, line: int) -> str | None:
+    """Line ``line`` (1-based) of ``text``, or None."""
+    if text is None or line < 1:
+        return None
+    lines = text.splitlines()
+    return lines[line - 1] if line <= len(lines) else None
+
+
+class InputError(Exception):
+    """Bad user input; carries a ``Diagnostic``.  Exit code 2 in the CLI."""
+
+    def __init__(
+        self,
+        message: str,
+        file: str = "<input>",
+        line: int = 0,
+        column: int = 0,
+        text: str | None = None,
+    ):
+        self.diagnostic = Diagnostic(
+            "error", message, file, line, column, source_line(text, line)
+        )
+        super().__init__(self.diagnostic.format())
+
+    @property
+    def message(self) -> str:
+        return self.diagnostic.message
+
+    @property
+    def file(self) -> str:
+        return self.diagnostic.file
+
+    @property
+    def line(self) -> int:
+        return self.diagnostic.line
+
+    @property
+    def column(self) -> int:
+        return self.diagnostic.column
+
+    def format(self) -> str:
+        return self.diagnostic.format()
+
+
+class SpecError(InputError):
+    """A syntax or semantic error in a .spc file."""
+
+
+class EdcError(InputError):
+    """An error in an .edc (edge change) file."""
+
+
+def warning(message: str, file: str, line: int = 0, column: int = 0, text: str | None = None) -> Diagnostic:
+    return Diagnostic("warning", message, file, line, column, source_line(text, line))
