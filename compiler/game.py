@@ -1,0 +1,323 @@
+"""Lower a ``Spec`` to a symbolic game: bit-blasting, BDDs, encode/decode.
+
+Variable order: env variables before sys, in declaration order; each bit is
+declared right next to its primed copy (measured about twice as fast on the
+gridworlds as all-current-then-all-primed).  An integer ``x [lo,hi]`` is
+stored as ``x - lo`` in ``max(1, ceil(log2(hi-lo+1)))`` bits, least
+significant bit first; codes above ``hi - lo`` are not states.  They are
+excluded the way gr1c does it: the domain constraint is conjoined to the
+initial conditions and to ENVTRANS (env variables, current and next) and
+SYSTRANS (sys variables, current and next), and every state set the solver
+computes lies inside ``care``.
+
+BDDs are built from the AST with BDD operations (never through expression
+strings), folding ``&``/``|`` chains iteratively.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import reduce
+from typing import Any, Iterable, Iterator
+
+from gr1patch.grammar.ast import (
+    Binary,
+    Cmp,
+    Const,
+    Expr,
+    Nary,
+    Not,
+    Spec,
+    Var,
+    Variable,
+    fold,
+)
+
+from .bdd import backend_name, new_manager, set_reordering
+
+
+@dataclass
+class VarBits:
+    """A spec variable and its bits (LSB first), current and primed."""
+
+    name: str
+    low: int
+    high: int
+    bits: list[str]
+    pbits: list[str]
+    is_bool: bool = False
+
+    def values(self) -> range:
+        return range(self.low, self.high + 1)
+
+
+@dataclass
+class Game:
+    """The symbolic game of a spec (see module docstring for the encoding)."""
+
+    bdd: Any
+    spec: Spec
+    env_vars: list[VarBits]
+    sys_vars: list[VarBits]
+    env_init: Any
+    sys_init: Any
+    env_trans: Any
+    sys_trans: Any
+    env_trans_parts: list[Any]
+    sys_trans_parts: list[Any]
+    env_goals: list[Any]
+    sys_goals: list[Any]
+    care: Any
+    care_next: Any
+    x_bits: list[str]
+    y_bits: list[str]
+    xp_bits: list[str]
+    yp_bits: list[str]
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def variables(self) -> list[VarBits]:
+        return self.env_vars + self.sys_vars
+
+    @property
+    def backend(self) -> str:
+        return backend_name(self.bdd)
+
+    @property
+    def true(self) -> Any:
+        return self.bdd.true
+
+    @property
+    def false(self) -> Any:
+        return self.bdd.false
+
+    def prime(self, u: Any) -> Any:
+        return self.bdd.let(self._prime_map, u)
+
+    def unprime(self, u: Any) -> Any:
+        return self.bdd.let(self._unprime_map, u)
+
+    def __post_init__(self) -> None:
+        cur = self.x_bits + self.y_bits
+        nxt = self.xp_bits + self.yp_bits
+        self._prime_map = dict(zip(cur, nxt))
+        self._unprime_map = dict(zip(nxt, cur))
+
+    # -- states ------------------------------------------------------------
+
+    def _assign(self, vars_: Iterable[VarBits], values: Iterable[int], primed: bool) -> dict[str, bool]:
+        out: dict[str, bool] = {}
+        for v, value in zip(vars_, values):
+            code = value - v.low
+            for k, b in enumerate(v.pbits if primed else v.bits):
+                out[b] = bool((code >> k) & 1)
+        return out
+
+    def state_assignment(self, state: tuple[int, ...], primed: bool = False) -> dict[str, bool]:
+        """Bit assignment of a full state (ENV then SYS values)."""
+        return self._assign(self.variables, state, primed)
+
+    def state_cube(self, state: tuple[int, ...], primed: bool = False) -> Any:
+        return self.bdd.cube(self.state_assignment(state, primed))
+
+    def env_cube(self, env: tuple[int, ...], primed: bool = False) -> Any:
+        return self.bdd.cube(self._assign(self.env_vars, env, primed))
+
+    def sys_cube(self, sys: tuple[int, ...], primed: bool = False) -> Any:
+        return self.bdd.cube(self._assign(self.sys_vars, sys, primed))
+
+    def _decode(self, vars_: list[VarBits], assignment: dict[str, bool], primed: bool) -> tuple[int, ...]:
+        out = []
+        for v in vars_:
+            code = 0
+            for k, b in enumerate(v.pbits if primed else v.bits):
+                if assignment.get(b, False):
+                    code |= 1 << k
+            out.append(v.low + code)
+        return tuple(out)
+
+    def decode(self, assignment: dict[str, bool], primed: bool = False) -> tuple[int, ...]:
+        """Full state (ENV then SYS values) from a bit assignment."""
+        return self._decode(self.variables, assignment, primed)
+
+    def decode_env(self, assignment: dict[str, bool], primed: bool = False) -> tuple[int, ...]:
+        return self._decode(self.env_vars, assignment, primed)
+
+    def decode_sys(self, assignment: dict[str, bool], primed: bool = False) -> tuple[int, ...]:
+        return self._decode(self.sys_vars, assignment, primed)
+
+    def states(self, u: Any) -> Iterator[tuple[int, ...]]:
+        """The states of a BDD over current bits, in the manager's order."""
+        for a in self.bdd.pick_iter(u & self.care, care_vars=self.x_bits + self.y_bits):
+            yield self.decode(a)
+
+    def env_moves(self, state: tuple[int, ...]) -> list[tuple[int, ...]]:
+        """Env values the environment may move to from ``state``, sorted."""
+        moves = self.bdd.let(self.state_assignment(state), self.env_trans)
+        return sorted(
+            self.decode_env(a, primed=True)
+            for a in self.bdd.pick_iter(moves, care_vars=self.xp_bits)
+        )
+
+    def count(self, u: Any) -> int:
+        """Number of states in a BDD over current bits (domain values only)."""
+        n = len(self.x_bits) + len(self.y_bits)
+        return int(round(self.bdd.count(u & self.care, nvars=n))) if n else int(u != self.false)
+
+    def state_names(self) -> list[str]:
+        return [v.name for v in self.variables]
+
+
+def _comparator_lt(bdd: Any, bits: list[str], c: int) -> Any:
+    """``code < c`` for an unsigned code stored in ``bits`` (LSB first)."""
+    if c <= 0:
+        return bdd.false
+    if c >= 1 << len(bits):
+        return bdd.true
+    r = bdd.false
+    for k, b in enumerate(bits):
+        x = bdd.var(b)
+        r = (~x | r) if (c >> k) & 1 else (~x & r)
+    return r
+
+
+def _compare(bdd: Any, v: VarBits, primed: bool, op: str, value: int) -> Any:
+    bits = v.pbits if primed else v.bits
+    c = value - v.low
+    if op == "=":
+        if c < 0 or c >= 1 << len(bits):
+            return bdd.false
+        return bdd.cube({b: bool((c >> k) & 1) for k, b in enumerate(bits)})
+    if op == "!=":
+        return ~_compare(bdd, v, primed, "=", value)
+    if op == "<":
+        return _comparator_lt(bdd, bits, c)
+    if op == "<=":
+        return _comparator_lt(bdd, bits, c + 1)
+    if op == ">":
+        return ~_comparator_lt(bdd, bits, c + 1)
+    if op == ">=":
+        return ~_comparator_lt(bdd, bits, c)
+    raise ValueError(f"unknown comparison {op!r}")
+
+
+class _Lowering:
+    """Expression -> BDD for one game's variables."""
+
+    def __init__(self, bdd: Any, variables: dict[str, VarBits]):
+        self.bdd = bdd
+        self.vars = variables
+
+    def leaf(self, e: Expr) -> Any:
+        if isinstance(e, Const):
+            return self.bdd.true if e.value else self.bdd.false
+        if isinstance(e, Var):
+            v = self.vars[e.name]
+            if v.is_bool:
+                return self.bdd.var(v.pbits[0] if e.primed else v.bits[0])
+            # Checks reject bare integers; read one as "non-zero" defensively.
+            return _compare(self.bdd, v, e.primed, "!=", 0)
+        if isinstance(e, Cmp):
+            return _compare(self.bdd, self.vars[e.name], e.primed, e.op, e.value)
+        raise TypeError(f"not a leaf: {e!r}")
+
+    def node(self, e: Expr, args: list[Any]) -> Any:
+        if isinstance(e, Not):
+            return ~args[0]
+        if isinstance(e, Nary):
+            if e.op == "&":
+                return reduce(lambda a, b: a & b, args)
+            return reduce(lambda a, b: a | b, args)
+        if isinstance(e, Binary):
+            if e.op == "->":
+                return self.bdd.apply("implies", args[0], args[1])
+            return self.bdd.apply("equiv", args[0], args[1])
+        raise TypeError(f"not an inner node: {e!r}")
+
+    def __call__(self, e: Expr | None) -> Any:
+        if e is None:
+            return self.bdd.true
+        return fold(e, self.leaf, self.node)
+
+
+def _declare(bdd: Any, variables: tuple[Variable, ...]) -> list[VarBits]:
+    out = []
+    for v in variables:
+        bits, pbits = [], []
+        for k in range(v.nbits):
+            b = f"{v.name}@{k}"
+            bdd.declare(b, b + "'")
+            bits.append(b)
+            pbits.append(b + "'")
+        out.append(VarBits(v.name, v.low, v.high, bits, pbits, v.is_bool))
+    return out
+
+
+def _domain(bdd: Any, vars_: list[VarBits], primed: bool) -> Any:
+    u = bdd.true
+    for v in vars_:
+        if v.high - v.low + 1 < 1 << len(v.bits):
+            u &= _compare(bdd, v, primed, "<=", v.high)
+    return u
+
+
+def conjoin(bdd: Any, parts: Iterable[Any]) -> Any:
+    return reduce(lambda a, b: a & b, parts, bdd.true)
+
+
+def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = None) -> Game:
+    """Lower ``spec`` to a ``Game`` on a fresh BDD manager.
+
+    ``reorder``: CUDD dynamic reordering while compiling (default on for
+    cudd, off for autoref, which is 10-15x slower with it on).  Reordering is
+    switched off afterwards so fixpoints and enumeration see a stable order.
+    """
+    t0 = time.perf_counter()
+    bdd = new_manager(backend)
+    name = backend_name(bdd)
+    if reorder is None:
+        reorder = name == "cudd"
+    set_reordering(bdd, False)
+    env_vars = _declare(bdd, spec.env_vars)
+    sys_vars = _declare(bdd, spec.sys_vars)
+    set_reordering(bdd, reorder)
+    lower = _Lowering(bdd, {v.name: v for v in env_vars + sys_vars})
+
+    care_x = _domain(bdd, env_vars, False)
+    care_y = _domain(bdd, sys_vars, False)
+    care_xp = _domain(bdd, env_vars, True)
+    care_yp = _domain(bdd, sys_vars, True)
+
+    env_parts = [lower(e) for e in spec.env_trans]
+    sys_parts = [lower(e) for e in spec.sys_trans]
+    env_trans = conjoin(bdd, env_parts) & care_x & care_xp
+    sys_trans = conjoin(bdd, sys_parts) & care_y & care_yp
+    env_goals = [lower(e) & care_x & care_y for e in spec.env_goals]
+    sys_goals = [lower(e) & care_x & care_y for e in spec.sys_goals]
+    if not sys_goals and not spec.reach:
+        sys_goals = [care_x & care_y]
+    set_reordering(bdd, False)
+
+    game = Game(
+        bdd=bdd,
+        spec=spec,
+        env_vars=env_vars,
+        sys_vars=sys_vars,
+        env_init=lower(spec.env_init) & care_x,
+        sys_init=lower(spec.sys_init) & care_y,
+        env_trans=env_trans,
+        sys_trans=sys_trans,
+        env_trans_parts=env_parts,
+        sys_trans_parts=sys_parts,
+        env_goals=env_goals,
+        sys_goals=sys_goals,
+        care=care_x & care_y,
+        care_next=care_xp & care_yp,
+        x_bits=[b for v in env_vars for b in v.bits],
+        y_bits=[b for v in sys_vars for b in v.bits],
+        xp_bits=[b for v in env_vars for b in v.pbits],
+        yp_bits=[b for v in sys_vars for b in v.pbits],
+    )
+    game.timings["compile"] = time.perf_counter() - t0
+    return game
