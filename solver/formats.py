@@ -1,0 +1,582 @@
+"""Strategy automata on disk: JSON (gr1c v1), gr1c ``aut`` (v0, v1), DOT, txt.
+
+Writers take a ``Strategy`` and return text; readers take text and return a
+``Strategy``, raising ``InputError`` (file, line or JSON path, what was
+expected) for anything they cannot read.  FORMATS.md sections 3-5 are the
+contract.
+
+JSON ``extra``: gr1c writes ``"extra"`` as a string, and so do we, so that
+tools reading gr1c's files keep working.  Ours holds a compact JSON object
+text (sorted keys), ``Strategy.extra`` merged over the default
+``{"annotation": "gr1patch"}``.  ``annotation`` names the reach-annotation
+convention of ``mode``/``rgrad``:
+
+- ``"gr1patch"`` (ours): Definition 1 of the patching paper, tested at the
+  edge's *source*: ``rgrad == 0`` exactly at nodes whose state satisfies sys
+  goal ``mode``; out of a node with ``rgrad > 0`` the mode is kept and
+  ``rgrad`` strictly decreases or both endpoints violate a common env goal;
+  out of a node with ``rgrad == 0`` the mode advances.
+- ``"gr1c"``: gr1c's own convention (goal tested at the edge's target,
+  ``rgrad`` the sublevel index).  The JSON reader sets it for files whose
+  ``extra`` is not one of ours (so gr1c's), keeping the producer under
+  ``"producer"`` and a non-empty foreign ``extra`` text under ``"text"``.
+
+``aut`` files carry no metadata: reading one gives ``extra == {}``.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from datetime import datetime
+from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
+from typing import Callable, Union
+
+from gr1patch.grammar.errors import InputError
+from gr1patch.solver.automaton import Node, Strategy, VarDecl
+
+__all__ = [
+    "ANNOTATION_OURS",
+    "ANNOTATION_GR1C",
+    "WRITERS",
+    "write_json",
+    "write_aut",
+    "write_dot",
+    "write_txt",
+    "read_strategy",
+    "read_strategy_file",
+    "read_json",
+    "read_aut",
+    "strategy_variables",
+    "check_variables",
+    "detect_format",
+]
+
+ANNOTATION_OURS = "gr1patch"
+ANNOTATION_GR1C = "gr1c"
+
+# A spec, or the (env, sys) lists of (name, domain) it declares.
+Variables = tuple[list[VarDecl], list[VarDecl]]
+SpecLike = Union["Spec", Variables, None]  # noqa: F821 (grammar.ast.Spec)
+
+
+def _producer() -> str:
+    try:
+        return f"gr1patch {version('gr1patch')}"
+    except PackageNotFoundError:
+        return "gr1patch"
+
+
+# ---------------------------------------------------------------- variables
+
+
+def strategy_variables(spec) -> Variables:
+    """The (env, sys) lists of (name, domain) of a Spec; Booleans -> None."""
+    env = [(v.name, None if v.domain is None else tuple(v.domain)) for v in spec.env_vars]
+    sys_ = [(v.name, None if v.domain is None else tuple(v.domain)) for v in spec.sys_vars]
+    return env, sys_
+
+
+def _as_variables(spec: SpecLike) -> Variables | None:
+    if spec is None:
+        return None
+    if hasattr(spec, "env_vars"):
+        return strategy_variables(spec)
+    env, sys_ = spec
+    return [(n, None if d is None else tuple(d)) for n, d in env], [
+        (n, None if d is None else tuple(d)) for n, d in sys_
+    ]
+
+
+def _domain_text(domain) -> str:
+    return "boolean" if domain is None else f"[{domain[0]},{domain[1]}]"
+
+
+def check_variables(strategy: Strategy, spec: SpecLike, file: str = "<strategy>") -> None:
+    """Raise InputError naming the first variable where strategy and spec differ.
+
+    Names, order (ENV then SYS, declaration order) and domains must match.
+    """
+    want = _as_variables(spec)
+    if want is None:
+        return
+    spec_file = getattr(spec, "file", "the specification")
+    for side, have, expect in (("ENV", strategy.env, want[0]), ("SYS", strategy.sys, want[1])):
+        for k, (h, e) in enumerate(zip(have, expect)):
+            if h[0] != e[0]:
+                raise InputError(
+                    f"{side} variable {k + 1} of the strategy is \"{h[0]}\" but "
+                    f"{spec_file} declares \"{e[0]}\" there "
+                    f"({side}: {', '.join(n for n, _ in expect) or 'none'})",
+                    file,
+                )
+            hd = None if h[1] is None else tuple(h[1])
+            if hd != e[1]:
+                raise InputError(
+                    f"{side} variable \"{h[0]}\" has domain {_domain_text(hd)} in the strategy "
+                    f"but {_domain_text(e[1])} in {spec_file}",
+                    file,
+                )
+        if len(have) != len(expect):
+            if len(have) > len(expect):
+                extra = have[len(expect)][0]
+                msg = f"the strategy has {side} variable \"{extra}\" that {spec_file} does not declare"
+            else:
+                missing = expect[len(have)][0]
+                msg = f"{spec_file} declares {side} variable \"{missing}\" that the strategy lacks"
+            raise InputError(
+                f"{msg} (strategy: {len(have)} {side} variables, specification: {len(expect)})",
+                file,
+            )
+
+
+# ------------------------------------------------------------------ writers
+
+
+def _domain_json(domain) -> str:
+    return '"boolean"' if domain is None else f"[{domain[0]}, {domain[1]}]"
+
+
+def _extra_text(strategy: Strategy) -> str:
+    meta = {"annotation": ANNOTATION_OURS}
+    meta.update(strategy.extra)
+    return json.dumps(meta, sort_keys=True, separators=(",", ":"), default=str)
+
+
+def write_json(strategy: Strategy, date: str | datetime | None = None) -> str:
+    """gr1c JSON v1 (FORMATS.md section 3), one node per line, ids "0".."N-1".
+
+    Deterministic: the same strategy gives the same text except ``date``
+    (now, local time, unless given as a string or datetime).
+    """
+    if date is None:
+        date = datetime.now()
+    if isinstance(date, datetime):
+        date = date.strftime("%Y-%m-%d %H:%M:%S")
+    dumps = json.dumps
+    out = [
+        f'{{"version": 1, "gr1c": {dumps(_producer())}, "date": {dumps(date)},\n',
+        f' "extra": {dumps(_extra_text(strategy))},\n',
+    ]
+    for key, decls in (("ENV", strategy.env), ("SYS", strategy.sys)):
+        items = ", ".join(f"{{{dumps(n)}: {_domain_json(d)}}}" for n, d in decls)
+        out.append(f' "{key}": [{items}],\n')
+    out.append(' "nodes": {\n')
+    last = len(strategy.nodes) - 1
+    for i, n in enumerate(strategy.nodes):
+        state = ", ".join(str(int(v)) for v in n.state)
+        trans = ", ".join(f'"{j}"' for j in n.trans)
+        out.append(
+            f'"{i}": {{"state": [{state}], "mode": {int(n.mode)}, "rgrad": {int(n.rgrad)}, '
+            f'"initial": {"true" if n.initial else "false"}, "trans": [{trans}]}}'
+            + (",\n" if i < last else "\n")
+        )
+    out.append("}}\n")
+    return "".join(out)
+
+
+def write_aut(strategy: Strategy) -> str:
+    """gr1c ``aut`` v1 (FORMATS.md section 4): ``1`` then ``i S I m r t...``."""
+    lines = ["1"]
+    for i, n in enumerate(strategy.nodes):
+        fields = [str(i), *(str(int(v)) for v in n.state), "1" if n.initial else "0",
+                  str(int(n.mode)), str(int(n.rgrad)), *(str(j) for j in n.trans)]
+        lines.append(" ".join(fields))
+    return "\n".join(lines) + "\n"
+
+
+# Pastel fills, one per goal mode (cycled); readable with black text.
+_MODE_COLOURS = (
+    "#a6cee3", "#b2df8a", "#fdbf6f", "#cab2d6", "#fb9a99",
+    "#ffff99", "#8dd3c7", "#bebada", "#fccde5", "#d9d9d9",
+)
+
+
+def _dot_string(s: str) -> str:
+    """A DOT double-quoted string (``\\n`` kept as DOT's line break)."""
+    return '"' + s.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+
+
+def _dot_label(strategy: Strategy, i: int, names: bool, per_line: int = 5) -> str:
+    n = strategy.nodes[i]
+    if names:
+        parts = [f"{name}={v}" for (name, _), v in zip(strategy.variables, n.state)]
+        rows = [", ".join(parts[k:k + per_line]) for k in range(0, len(parts), per_line)]
+    else:
+        rows = ["(" + ", ".join(str(v) for v in n.state) + ")"]
+    return "\n".join([strategy.node_name(i), *rows, f"mode {n.mode}, rgrad {n.rgrad}"])
+
+
+def write_dot(strategy: Strategy, names: bool = True) -> str:
+    """Graphviz digraph (FORMATS.md section 5) for review.
+
+    Node label: id, the state (``x=1, Y_c=4`` with ``names``, else the value
+    tuple), ``mode`` and ``rgrad``.  Fill colour by mode; initial nodes have
+    a double border and an arrow from an invisible start point.
+    """
+    out = [
+        "digraph strategy {",
+        '  node [shape=box, style="rounded,filled", fontname="Helvetica", fontsize=10];',
+        "  edge [arrowsize=0.7];",
+    ]
+    for i, n in enumerate(strategy.nodes):
+        colour = _MODE_COLOURS[n.mode % len(_MODE_COLOURS)] if n.mode >= 0 else "#ffffff"
+        attrs = f"label={_dot_string(_dot_label(strategy, i, names))}, fillcolor=\"{colour}\""
+        if n.initial:
+            attrs += ", peripheries=2"
+        out.append(f'  n{i} [{attrs}];')
+    for i, n in enumerate(strategy.nodes):
+        if n.initial:
+            out.append(f'  start{i} [shape=point, style=invis, width=0, label=""];')
+            out.append(f"  start{i} -> n{i};")
+    for i, n in enumerate(strategy.nodes):
+        for j in n.trans:
+            out.append(f"  n{i} -> n{j};")
+    out.append("}")
+    return "\n".join(out) + "\n"
+
+
+def write_txt(strategy: Strategy) -> str:
+    """A readable per-node listing in the style of gr1c's/JTLV's text output.
+
+    ::
+
+        State 0 with rgrad 2, mode 0 (initial) -> <x:0, y:1>
+            With successors : 1, 4
+    """
+    n_init = len(strategy.initial_nodes())
+    lines = [
+        f"Strategy with {len(strategy.nodes)} nodes ({n_init} initial)",
+        "ENV: " + (", ".join(f"{n} {_domain_text(d)}" for n, d in strategy.env) or "(none)"),
+        "SYS: " + (", ".join(f"{n} {_domain_text(d)}" for n, d in strategy.sys) or "(none)"),
+        "",
+    ]
+    for i, n in enumerate(strategy.nodes):
+        state = ", ".join(f"{name}:{v}" for (name, _), v in zip(strategy.variables, n.state))
+        init = " (initial)" if n.initial else ""
+        lines.append(f"State {strategy.node_name(i)} with rgrad {n.rgrad}, mode {n.mode}{init} -> <{state}>")
+        if n.trans:
+            lines.append("\tWith successors : " + ", ".join(strategy.node_name(j) for j in n.trans))
+        else:
+            lines.append("\tWith no successors.")
+    return "\n".join(lines) + "\n"
+
+
+WRITERS: dict[str, Callable[[Strategy], str]] = {
+    "json": write_json,
+    "aut": write_aut,
+    "dot": write_dot,
+    "txt": write_txt,
+}
+
+
+# ------------------------------------------------------------------ readers
+
+
+def detect_format(text: str) -> str:
+    """``"json"`` if the text starts with ``{`` after blanks, else ``"aut"``."""
+    return "json" if text.lstrip().startswith("{") else "aut"
+
+
+def read_strategy(text: str, file: str = "<input>", spec: SpecLike = None) -> Strategy:
+    """Read a strategy in JSON or aut (auto-detected).
+
+    ``spec`` (a Spec, or ``(env, sys)`` lists of (name, domain)) is required
+    for aut, which does not name its variables; for JSON it is optional and,
+    if given, must match the file's ENV/SYS (``check_variables``).
+    """
+    if not text.strip():
+        raise InputError(
+            "empty strategy file: expected gr1c JSON (starting with '{') or aut text", file
+        )
+    if detect_format(text) == "json":
+        strategy = read_json(text, file)
+        check_variables(strategy, spec, file)
+        return strategy
+    return read_aut(text, file, spec)
+
+
+def read_strategy_file(path: str | Path, spec: SpecLike = None) -> Strategy:
+    """``read_strategy`` on the contents of ``path`` (UTF-8)."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise InputError("file is not UTF-8 text", str(path))
+    return read_strategy(text, str(path), spec)
+
+
+def _check_value(v, domain, where: str, err) -> int:
+    hi_lo = (0, 1) if domain is None else domain
+    if isinstance(v, bool) or not isinstance(v, int):
+        kind = "0 or 1" if domain is None else f"an integer in [{hi_lo[0]},{hi_lo[1]}]"
+        err(f"{where}: expected {kind}, found {_show(v)}")
+    if not hi_lo[0] <= v <= hi_lo[1]:
+        if domain is None:
+            err(f"{where}: value {v} of a Boolean variable, expected 0 or 1")
+        err(f"{where}: value {v} outside the domain [{hi_lo[0]},{hi_lo[1]}]")
+    return v
+
+
+def _show(v) -> str:
+    try:
+        return json.dumps(v)
+    except (TypeError, ValueError):
+        return repr(v)
+
+
+# ---- JSON
+
+
+class _Obj(dict):
+    """A JSON object that remembers duplicated keys (json keeps the last)."""
+
+    duplicates: list[str]
+
+
+def _pairs(pairs):
+    d = _Obj()
+    d.duplicates = []
+    for k, v in pairs:
+        if k in d:
+            d.duplicates.append(k)
+        d[k] = v
+    return d
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def read_json(text: str, file: str = "<input>") -> Strategy:
+    """Read gr1c JSON v1 (ours or gr1c's: node ids may be any unique strings).
+
+    Nodes are renumbered in file order; the file's ids are kept in
+    ``source_ids`` unless they are already "0".."N-1" in order.
+    """
+    try:
+        data = json.loads(text, object_pairs_hook=_pairs)
+    except json.JSONDecodeError as e:
+        raise InputError(f"invalid JSON: {e.msg}", file, e.lineno, e.colno, text)
+    except RecursionError:
+        raise InputError("invalid JSON: nested too deeply", file)
+
+    def locate(node_id: str | None) -> tuple[int, int]:
+        """Line and column of node ``node_id``'s key in the text (0, 0 if unknown)."""
+        if node_id is None:
+            return 0, 0
+        start = max(text.find('"nodes"'), 0)
+        m = re.compile(re.escape(json.dumps(node_id)) + r"\s*:").search(text, start)
+        if m is None:
+            return 0, 0
+        line = text.count("\n", 0, m.start()) + 1
+        return line, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+
+    def err(msg: str, node_id: str | None = None):
+        line, col = locate(node_id)
+        raise InputError(msg, file, line, col, text if line else None)
+
+    if not isinstance(data, dict):
+        err(f"expected a JSON object at the top level, found {type(data).__name__}")
+    for key in ("version", "ENV", "SYS", "nodes"):
+        if key not in data:
+            err(f'missing key "{key}" in the top-level object '
+                '(expected "version", "ENV", "SYS", "nodes")')
+    if data.duplicates:
+        err(f'duplicate top-level key "{data.duplicates[0]}"')
+    if data["version"] != 1:
+        err(f"unsupported strategy version {_show(data['version'])}, expected 1")
+
+    names: set[str] = set()
+    decls: dict[str, list[VarDecl]] = {}
+    for side in ("ENV", "SYS"):
+        lst = data[side]
+        if not isinstance(lst, list):
+            err(f"{side}: expected a list of {{name: domain}} objects, found {_show(lst)}")
+        out: list[VarDecl] = []
+        for k, item in enumerate(lst):
+            where = f"{side}[{k}]"
+            if not isinstance(item, dict) or len(item) != 1:
+                err(f'{where}: expected one {{"name": domain}} object, found {_show(item)}')
+            (name, dom), = item.items()
+            if name in names:
+                err(f'{where}: variable "{name}" declared twice')
+            names.add(name)
+            if dom == "boolean":
+                out.append((name, None))
+            elif (isinstance(dom, list) and len(dom) == 2 and all(_is_int(b) for b in dom)
+                  and dom[0] <= dom[1]):
+                out.append((name, (dom[0], dom[1])))
+            else:
+                err(f'{where}: domain of "{name}" must be "boolean" or [low, high] '
+                    f"with integers low <= high, found {_show(dom)}")
+        decls[side] = out
+    variables = decls["ENV"] + decls["SYS"]
+
+    nodes_obj = data["nodes"]
+    if not isinstance(nodes_obj, dict):
+        err(f"nodes: expected an object mapping node ids to nodes, found {_show(nodes_obj)}")
+    if nodes_obj.duplicates:
+        dup = nodes_obj.duplicates[0]
+        err(f'nodes: duplicate node id "{dup}"', dup)
+    ids = list(nodes_obj)
+    index = {nid: k for k, nid in enumerate(ids)}
+    nodes: list[Node] = []
+    for nid in ids:
+        raw = nodes_obj[nid]
+        base = f"nodes.{json.dumps(nid)}"
+        if not isinstance(raw, dict):
+            err(f"{base}: expected a node object, found {_show(raw)}", nid)
+        for key in ("state", "mode", "rgrad", "initial", "trans"):
+            if key not in raw:
+                err(f'{base}: missing key "{key}" '
+                    '(a node has "state", "mode", "rgrad", "initial", "trans")', nid)
+        state = raw["state"]
+        if not isinstance(state, list):
+            err(f"{base}.state: expected a list of {len(variables)} integers, found {_show(state)}", nid)
+        if len(state) != len(variables):
+            err(f"{base}.state: {len(state)} values, expected {len(variables)} "
+                f"(one per variable: {', '.join(n for n, _ in variables) or 'none'})", nid)
+        vals = tuple(
+            _check_value(v, d, f"{base}.state[{k}] ({name})", lambda m: err(m, nid))
+            for k, (v, (name, d)) in enumerate(zip(state, variables))
+        )
+        mode, rgrad, initial = raw["mode"], raw["rgrad"], raw["initial"]
+        if not _is_int(mode) or mode < -1:
+            err(f"{base}.mode: expected a non-negative integer (goal index), found {_show(mode)}", nid)
+        if not _is_int(rgrad) or rgrad < -1:
+            err(f"{base}.rgrad: expected a non-negative integer or -1 (unknown), found {_show(rgrad)}", nid)
+        if not isinstance(initial, bool):
+            err(f"{base}.initial: expected true or false, found {_show(initial)}", nid)
+        trans = raw["trans"]
+        if not isinstance(trans, list):
+            err(f"{base}.trans: expected a list of node ids, found {_show(trans)}", nid)
+        succ: list[int] = []
+        for k, t in enumerate(trans):
+            key = str(t) if _is_int(t) else t
+            if not isinstance(key, str):
+                err(f"{base}.trans[{k}]: expected a node id (string), found {_show(t)}", nid)
+            if key not in index:
+                err(f'{base}.trans[{k}]: unknown node id "{key}"', nid)
+            succ.append(index[key])
+        nodes.append(Node(vals, mode, rgrad, initial, succ))
+
+    extra = _read_extra(data)
+    source_ids = None if ids == [str(k) for k in range(len(ids))] else ids
+    return Strategy(decls["ENV"], decls["SYS"], nodes, extra, source_ids)
+
+
+def _read_extra(data: dict) -> dict:
+    """Our metadata back from ``extra``; for foreign files, mark gr1c's convention."""
+    raw = data.get("extra", "")
+    if isinstance(raw, str) and raw.startswith("{"):
+        try:
+            meta = json.loads(raw)
+        except json.JSONDecodeError:
+            meta = None
+        if isinstance(meta, dict) and "annotation" in meta:
+            return dict(meta)
+    meta = {"annotation": ANNOTATION_GR1C}
+    if "gr1c" in data:
+        meta["producer"] = data["gr1c"]
+    if raw not in ("", None):
+        meta["text"] = raw
+    return meta
+
+
+# ---- aut
+
+
+def read_aut(text: str, file: str = "<input>", spec: SpecLike = None) -> Strategy:
+    """Read gr1c ``aut``: version 1 (``1`` line; ``i S I m r t...``) or 0
+    (no version line; ``i S m r t...``).  Needs the variables (from ``spec``).
+    """
+    variables = _as_variables(spec)
+    if variables is None:
+        raise InputError(
+            "an aut strategy does not name its variables: give the specification "
+            "it was synthesized from (gr1patch: --spec SPEC) to read it",
+            file,
+        )
+    env, sys_ = variables
+    decls = env + sys_
+    nvars = len(decls)
+
+    rows: list[tuple[int, list[tuple[str, int]]]] = []  # (line number, [(token, column)])
+    for lineno, line in enumerate(text.splitlines(), 1):
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        rows.append((lineno, [(m.group(), m.start() + 1) for m in re.finditer(r"\S+", line)]))
+
+    def err(msg: str, lineno: int = 0, col: int = 0):
+        raise InputError(msg, file, lineno, col, text if lineno else None)
+
+    aut_version = 0
+    if rows and len(rows[0][1]) == 1:
+        lineno, ((tok, col),) = rows[0]
+        if tok != "1":
+            err(f"unsupported aut version {tok!r}: expected the version line 1 "
+                "(version 0 files have no version line)", lineno, col)
+        aut_version = 1
+        rows = rows[1:]
+
+    min_fields = 1 + nvars + (3 if aut_version == 1 else 2)
+    layout = "i S I m r t..." if aut_version == 1 else "i S m r t... (version 0)"
+
+    def as_int(tok: str, col: int, lineno: int, what: str) -> int:
+        if not re.fullmatch(r"[+-]?\d+", tok):
+            err(f"expected an integer ({what}), found {tok!r}", lineno, col)
+        return int(tok)
+
+    ids: list[int] = []
+    index: dict[int, int] = {}
+    pending: list[tuple[int, list[tuple[str, int]]]] = []
+    nodes: list[Node] = []
+    for lineno, toks in rows:
+        if len(toks) < min_fields:
+            err(f"{len(toks)} fields, expected at least {min_fields}: {layout} with "
+                f"{nvars} state values ({', '.join(n for n, _ in decls) or 'no variables'})",
+                lineno, toks[-1][1])
+        tok, col = toks[0]
+        nid = as_int(tok, col, lineno, "node id")
+        if nid < 0:
+            err(f"negative node id {nid}", lineno, col)
+        if nid in index:
+            err(f"duplicate node id {nid}", lineno, col)
+        index[nid] = len(ids)
+        ids.append(nid)
+        state = []
+        for k, (name, dom) in enumerate(decls):
+            tok, col = toks[1 + k]
+            v = as_int(tok, col, lineno, f"value of {name}")
+            _check_value(v, dom, f"value of {name}", lambda m: err(m, lineno, col))
+            state.append(v)
+        pos = 1 + nvars
+        initial = False
+        if aut_version == 1:
+            tok, col = toks[pos]
+            if tok not in ("0", "1"):
+                err(f"initial flag must be 0 or 1, found {tok!r}", lineno, col)
+            initial = tok == "1"
+            pos += 1
+        tok, col = toks[pos]
+        mode = as_int(tok, col, lineno, "goal mode")
+        if mode < -1:
+            err(f"goal mode must be non-negative, found {mode}", lineno, col)
+        tok, col = toks[pos + 1]
+        rgrad = as_int(tok, col, lineno, "reach annotation rgrad")
+        if rgrad < -1:
+            err(f"reach annotation must be non-negative or -1 (unknown), found {rgrad}", lineno, col)
+        nodes.append(Node(tuple(state), mode, rgrad, initial, []))
+        pending.append((lineno, toks[pos + 2:]))
+
+    for node, (lineno, succ_toks) in zip(nodes, pending):
+        for tok, col in succ_toks:
+            t = as_int(tok, col, lineno, "successor node id")
+            if t not in index:
+                err(f"unknown successor node id {t}", lineno, col)
+            node.trans.append(index[t])
+
+    source_ids = None if ids == list(range(len(ids))) else [str(i) for i in ids]
+    return Strategy(list(env), list(sys_), nodes, {}, source_ids)
