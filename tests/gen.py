@@ -1,0 +1,191 @@
+"""Hypothesis strategies for random small GR(1) specifications.
+
+Import it from tests as a plain module (``from gen import specs`` with
+``tests/`` on ``sys.path``, which pytest's rootdir conftest-less "rootdir"
+insertion does, or ``import tests.gen``).
+
+- ``specs(init=..., max_states=64)``: a ``Spec`` with 2 to 5 variables
+  (Booleans and small integers ``[0,n]``, n in 1..3, so non-power-of-two
+  domains occur), random formulas in every section, respecting the rules of
+  FORMATS.md (primes only in TRANS sections, primed sys variables only in
+  SYSTRANS, ENVINIT over env and SYSINIT over sys variables under the default
+  interpretation, at most one of ENVINIT/SYSINIT under ONE_SIDE_INIT).
+  Comparison constants range one beyond the domain on each side.
+- ``spec_text(spec)``: the spec written as gr1c ``.spc`` text, every
+  operator application parenthesised, so that ``parse_spec(spec_text(s))``
+  means the same as ``s`` whatever the precedence rules.
+"""
+
+from __future__ import annotations
+
+from hypothesis import strategies as st
+
+from gr1patch.grammar.ast import (
+    CMP_OPS,
+    Binary,
+    Cmp,
+    Const,
+    Expr,
+    InitMode,
+    Nary,
+    Not,
+    Spec,
+    Var,
+    Variable,
+    fold,
+)
+
+
+@st.composite
+def variables(draw, max_states: int = 64) -> tuple[tuple[Variable, ...], tuple[Variable, ...]]:
+    """(env_vars, sys_vars): 2 to 5 variables, at least one sys variable."""
+    n_env = draw(st.integers(0, 3))
+    n_sys = draw(st.integers(max(1, 2 - n_env), min(3, 5 - n_env)))
+    budget = max_states
+    decls = []
+    for k in range(n_env + n_sys):
+        remaining = n_env + n_sys - k - 1
+        # keep room for the rest as Booleans
+        room = budget // (2**remaining)
+        sizes = [2] + [s for s in (3, 4) if s <= room]
+        size = draw(st.sampled_from(sizes)) if room >= 2 else 2
+        if size == 2 and draw(st.booleans()):
+            decls.append(None)  # Boolean
+        else:
+            decls.append((0, size - 1))
+        budget //= size
+    env = tuple(
+        Variable(f"e{k}", d) for k, d in enumerate(decls[:n_env])
+    )
+    sys = tuple(
+        Variable(f"s{k}", d) for k, d in enumerate(decls[n_env:])
+    )
+    return env, sys
+
+
+def atoms(vs: list[Variable], primed_ok: set[str]) -> st.SearchStrategy[Expr]:
+    """Atoms over ``vs``: current values of all, primed values of ``primed_ok``."""
+    choices = []
+    for v in vs:
+        for primed in (False, True) if v.name in primed_ok else (False,):
+            if v.is_bool:
+                choices.append(st.just(Var(v.name, primed)))
+            else:
+                choices.append(
+                    st.builds(
+                        Cmp,
+                        st.just(v.name),
+                        st.just(primed),
+                        st.sampled_from(CMP_OPS),
+                        st.integers(v.low - 1, v.high + 1),
+                    )
+                )
+    choices.append(st.builds(Const, st.booleans()))
+    return st.one_of(*choices)
+
+
+def formulas(vs: list[Variable], primed_ok: set[str] = frozenset(), max_leaves: int = 6) -> st.SearchStrategy[Expr]:
+    leaves = atoms(vs, set(primed_ok))
+
+    def extend(children):
+        return st.one_of(
+            st.builds(Not, children),
+            st.builds(
+                Nary,
+                st.sampled_from(["&", "|"]),
+                st.lists(children, min_size=2, max_size=3).map(tuple),
+            ),
+            st.builds(Binary, st.sampled_from(["->", "<->"]), children, children),
+        )
+
+    return st.recursive(leaves, extend, max_leaves=max_leaves)
+
+
+@st.composite
+def specs(draw, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT, max_states: int = 64) -> Spec:
+    """A random small spec valid under the initial-condition interpretation ``init``."""
+    init = InitMode(init)
+    env, sys = draw(variables(max_states))
+    allv = list(env + sys)
+    env_names = {v.name for v in env}
+    all_names = {v.name for v in allv}
+
+    def maybe(strategy):
+        return draw(st.one_of(st.none(), strategy))
+
+    if init is InitMode.ALL_ENV_EXIST_SYS_INIT:
+        env_init = maybe(formulas(list(env))) if env else None
+        sys_init = maybe(formulas(list(sys)))
+    else:
+        env_init = maybe(formulas(allv))
+        sys_init = maybe(formulas(allv))
+        if init is InitMode.ONE_SIDE_INIT and env_init is not None and sys_init is not None:
+            if draw(st.booleans()):
+                env_init = None
+            else:
+                sys_init = None
+    env_trans = tuple(draw(st.lists(formulas(allv, env_names), max_size=2)))
+    sys_trans = tuple(draw(st.lists(formulas(allv, all_names), max_size=2)))
+    env_goals = tuple(draw(st.lists(formulas(allv, max_leaves=4), max_size=2)))
+    sys_goals = tuple(draw(st.lists(formulas(allv, max_leaves=4), max_size=3)))
+    return Spec(
+        env_vars=env,
+        sys_vars=sys,
+        env_init=env_init,
+        sys_init=sys_init,
+        env_trans=env_trans,
+        sys_trans=sys_trans,
+        env_goals=env_goals,
+        sys_goals=sys_goals,
+        file="<generated>",
+    )
+
+
+# -- printing -----------------------------------------------------------------
+
+
+def formula_text(e: Expr) -> str:
+    """gr1c syntax for ``e``, every operator application in parentheses."""
+
+    def leaf(x):
+        if isinstance(x, Const):
+            return "True" if x.value else "False"
+        prime = "'" if x.primed else ""
+        if isinstance(x, Var):
+            return x.name + prime
+        return f"{x.name}{prime} {x.op} {x.value}"
+
+    def node(x, args):
+        if isinstance(x, Not):
+            return f"(!{args[0]})"
+        if isinstance(x, Nary):
+            return "(" + f" {x.op} ".join(args) + ")"
+        return f"({args[0]} {x.op} {args[1]})"
+
+    return fold(e, leaf, node)
+
+
+def _decl(v: Variable) -> str:
+    return v.name if v.is_bool else f"{v.name} [{v.low},{v.high}]"
+
+
+def spec_text(spec: Spec) -> str:
+    """The spec as ``.spc`` text (sections in the usual order)."""
+
+    def init(e):
+        return formula_text(e) if e is not None else ""
+
+    def conj(prefix, es):
+        return " & ".join(f"{prefix}{formula_text(e)}" for e in es)
+
+    lines = [
+        "ENV: " + " ".join(_decl(v) for v in spec.env_vars) + ";",
+        "SYS: " + " ".join(_decl(v) for v in spec.sys_vars) + ";",
+        f"ENVINIT: {init(spec.env_init)};",
+        f"SYSINIT: {init(spec.sys_init)};",
+        f"ENVTRANS: {conj('[]', spec.env_trans)};",
+        f"SYSTRANS: {conj('[]', spec.sys_trans)};",
+        f"ENVGOAL: {conj('[]<>', spec.env_goals)};",
+        f"SYSGOAL: {conj('[]<>', spec.sys_goals)};",
+    ]
+    return "\n".join(lines) + "\n"
