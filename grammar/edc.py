@@ -1,0 +1,161 @@
+"""Parse edge-change files (.edc, FORMATS.md section 2) against a spec.
+
+First the neighbourhood N, one complete state per line (values of all
+variables, ENV then SYS, in declaration order; Booleans as 0/1), then
+commands: ``restrict S1 S2`` and ``relax S1 S2`` (S1 a complete state, S2
+either the env values of an env move or a complete state for a sys move),
+``blocksys V`` (SYS values), ``blockenv V`` (ENV values, an extension over
+gr1c).  Every count and value is checked against the spec's variables.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib.resources import files
+from pathlib import Path
+
+from lark import Lark, Token
+from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+
+from .ast import EDGE_COMMANDS, EdgeChange, EdgeChanges, Pos, Spec, Variable
+from .errors import EdcError
+
+
+@lru_cache(maxsize=None)
+def _parser() -> Lark:
+    grammar = files(__package__).joinpath("edc.lark").read_text(encoding="utf-8")
+    return Lark(grammar, parser="lalr", lexer="basic", maybe_placeholders=False)
+
+
+def _names(vs: tuple[Variable, ...]) -> str:
+    return " ".join(v.name for v in vs) if vs else "(none)"
+
+
+class _Reader:
+    def __init__(self, spec: Spec, file: str, text: str):
+        self.spec = spec
+        self.file = file
+        self.text = text
+
+    def error(self, message: str, tok: Token) -> EdcError:
+        return EdcError(message, self.file, tok.line, tok.column, self.text)
+
+    def values(self, toks: list[Token], variables: tuple[Variable, ...]) -> tuple[int, ...]:
+        out = []
+        for tok, v in zip(toks, variables):
+            value = int(tok)
+            if not (v.low <= value <= v.high):
+                dom = "0 or 1 (Boolean)" if v.is_bool else f"[{v.low},{v.high}]"
+                raise self.error(
+                    f"value {value} of '{v.name}' is outside its domain {dom}", tok
+                )
+            out.append(value)
+        return tuple(out)
+
+    def state(self, toks: list[Token], first: Token) -> tuple[int, ...]:
+        allv = self.spec.variables
+        if len(toks) != len(allv):
+            raise self.error(
+                f"a neighbourhood state has {len(allv)} values ({_names(allv)}), "
+                f"found {len(toks)}",
+                first,
+            )
+        return self.values(toks, allv)
+
+    def command(self, word: Token, toks: list[Token]) -> EdgeChange:
+        spec = self.spec
+        name = str(word)
+        pos = Pos(self.file, word.line, word.column)
+        n, ne, ns = len(spec.variables), len(spec.env_vars), len(spec.sys_vars)
+        if name not in EDGE_COMMANDS:
+            raise self.error(
+                f"unknown command '{name}'; expected one of " + ", ".join(EDGE_COMMANDS), word
+            )
+        if name in ("restrict", "relax"):
+            if len(toks) == n + ne:
+                env_move = True
+            elif len(toks) == 2 * n:
+                env_move = False
+            else:
+                raise self.error(
+                    f"{name} takes a complete state ({n} values: {_names(spec.variables)}) "
+                    f"followed by an env move ({ne} values) or a complete state ({n} values), "
+                    f"found {len(toks)} values",
+                    word,
+                )
+            source = self.values(toks[:n], spec.variables)
+            target_vars = spec.env_vars if env_move else spec.variables
+            target = self.values(toks[n:], target_vars)
+            return EdgeChange(name, source, target, env_move, pos)
+        side = spec.sys_vars if name == "blocksys" else spec.env_vars
+        kind = "SYS" if name == "blocksys" else "ENV"
+        if len(toks) != len(side):
+            raise self.error(
+                f"{name} takes the values of the {kind} variables ({len(side)} values: "
+                f"{_names(side)}), found {len(toks)}",
+                word,
+            )
+        return EdgeChange(name, None, self.values(toks, side), name == "blockenv", pos)
+
+
+def parse_edc(text: str, spec: Spec, file: str = "<string>") -> EdgeChanges:
+    """Read edge changes for ``spec``; raises ``EdcError`` naming the line."""
+    if not text.endswith("\n"):
+        text += "\n"
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as e:
+        raise _syntax_error(e, text, file) from None
+    reader = _Reader(spec, file, text)
+    neighbourhood: list[tuple[int, ...]] = []
+    changes: list[EdgeChange] = []
+    first_command: Token | None = None
+    for line in tree.children:
+        if isinstance(line, Token):
+            continue
+        if line.data == "state":
+            toks = [t for t in line.children if t.type == "INT"]
+            if first_command is not None:
+                raise reader.error(
+                    f"state line after the first command (line {first_command.line}): the "
+                    "neighbourhood states must all come before the commands",
+                    toks[0],
+                )
+            neighbourhood.append(reader.state(toks, toks[0]))
+        else:
+            word = line.children[0]
+            toks = [t for t in line.children[1:] if t.type == "INT"]
+            if first_command is None:
+                first_command = word
+            changes.append(reader.command(word, toks))
+    return EdgeChanges(tuple(neighbourhood), tuple(changes), file)
+
+
+def parse_edc_file(path: str | Path, spec: Spec) -> EdgeChanges:
+    """Read ``path`` (UTF-8) and parse it as edge changes for ``spec``."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise EdcError("file is not UTF-8 text", str(path)) from None
+    return parse_edc(text, spec, str(path))
+
+
+def _syntax_error(e: UnexpectedInput, text: str, file: str) -> EdcError:
+    if isinstance(e, UnexpectedToken):
+        tok = e.token
+        if tok.type == "WORD":
+            message = f"a command ('{tok}') must start its line; expected a number or end of line"
+        else:
+            message = f"expected a number or end of line, found '{tok}'"
+        return EdcError(message, file, tok.line, tok.column, text)
+    if isinstance(e, UnexpectedCharacters):
+        ch = text[e.pos_in_stream]
+        return EdcError(
+            f"unexpected character {ch!r}: a line holds numbers (a state) or a command "
+            "(" + ", ".join(EDGE_COMMANDS) + ") followed by numbers",
+            file,
+            e.line,
+            e.column,
+            text,
+        )
+    return EdcError(str(e), file, getattr(e, "line", 0) or 0, getattr(e, "column", 0) or 0, text)
