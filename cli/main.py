@@ -41,3 +41,5 @@ def main() -> None:
 
 
 # Each command lives in its own module; register it here.
+from . import convert  # noqa: E402
+cli.add_command(convert.convert)

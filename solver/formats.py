@@ -275,8 +275,12 @@ WRITERS: dict[str, Callable[[Strategy], str]] = {
 
 
 def detect_format(text: str) -> str:
-    """``"json"`` if the text starts with ``{`` after blanks, else ``"aut"``."""
-    return "json" if text.lstrip().startswith("{") else "aut"
+    """``"json"`` if the text starts with ``{`` after blanks, else ``"aut"``.
+
+    (``[`` counts as JSON too: no aut line starts with it, and the JSON
+    reader then says that an object was expected.)
+    """
+    return "json" if text.lstrip()[:1] in ("{", "[") else "aut"
 
 
 def read_strategy(text: str, file: str = "<input>", spec: SpecLike = None) -> Strategy:
@@ -361,19 +365,22 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
     except RecursionError:
         raise InputError("invalid JSON: nested too deeply", file)
 
-    def locate(node_id: str | None) -> tuple[int, int]:
+    def locate(node_id: str | None, occurrence: int = 1) -> tuple[int, int]:
         """Line and column of node ``node_id``'s key in the text (0, 0 if unknown)."""
         if node_id is None:
             return 0, 0
-        start = max(text.find('"nodes"'), 0)
-        m = re.compile(re.escape(json.dumps(node_id)) + r"\s*:").search(text, start)
-        if m is None:
-            return 0, 0
+        pat = re.compile(re.escape(json.dumps(node_id)) + r"\s*:")
+        pos, m = max(text.find('"nodes"'), 0), None
+        for _ in range(occurrence):
+            m = pat.search(text, pos)
+            if m is None:
+                return 0, 0
+            pos = m.end()
         line = text.count("\n", 0, m.start()) + 1
         return line, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
 
-    def err(msg: str, node_id: str | None = None):
-        line, col = locate(node_id)
+    def err(msg: str, node_id: str | None = None, occurrence: int = 1):
+        line, col = locate(node_id, occurrence)
         raise InputError(msg, file, line, col, text if line else None)
 
     if not isinstance(data, dict):
@@ -418,7 +425,7 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         err(f"nodes: expected an object mapping node ids to nodes, found {_show(nodes_obj)}")
     if nodes_obj.duplicates:
         dup = nodes_obj.duplicates[0]
-        err(f'nodes: duplicate node id "{dup}"', dup)
+        err(f'nodes: duplicate node id "{dup}"', dup, occurrence=2)
     ids = list(nodes_obj)
     index = {nid: k for k, nid in enumerate(ids)}
     nodes: list[Node] = []
@@ -550,7 +557,7 @@ def read_aut(text: str, file: str = "<input>", spec: SpecLike = None) -> Strateg
         for k, (name, dom) in enumerate(decls):
             tok, col = toks[1 + k]
             v = as_int(tok, col, lineno, f"value of {name}")
-            _check_value(v, dom, f"value of {name}", lambda m: err(m, lineno, col))
+            _check_value(v, dom, f"state[{k}] ({name})", lambda m: err(m, lineno, col))
             state.append(v)
         pos = 1 + nvars
         initial = False
