@@ -92,6 +92,10 @@ class Game:
     def false(self) -> Any:
         return self.bdd.false
 
+    def restrict(self, u: Any, assignment: dict[str, bool]) -> Any:
+        """Cofactor of ``u`` by a (possibly empty) bit assignment."""
+        return self.bdd.let(assignment, u) if assignment else u
+
     def prime(self, u: Any) -> Any:
         return self.bdd.let(self._prime_map, u)
 
@@ -154,7 +158,7 @@ class Game:
 
     def env_moves(self, state: tuple[int, ...]) -> list[tuple[int, ...]]:
         """Env values the environment may move to from ``state``, sorted."""
-        moves = self.bdd.let(self.state_assignment(state), self.env_trans)
+        moves = self.restrict(self.env_trans, self.state_assignment(state))
         return sorted(
             self.decode_env(a, primed=True)
             for a in self.bdd.pick_iter(moves, care_vars=self.xp_bits)

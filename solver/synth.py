@@ -1,0 +1,229 @@
+"""Strategy synthesis: an explicit automaton with a Definition 1 reach annotation.
+
+Nodes are unique (state, mode) pairs, built breadth-first from the initial
+nodes; node ids are 0..N-1 in that order.  For every node and every env
+move allowed by ENVTRANS there is exactly one successor.
+
+The reach annotation (``rgrad``) of a state for goal i comes from the
+goal's iterates at the final Z (paper, Remark 2), refined within a level
+because the level index alone is not a Definition 1 annotation when there
+are env goals:
+
+- rank 0: the state satisfies J_i^s (Definition 1, item 1);
+- level k "progress": states of Y_i^k \\ Y_i^{k-1} that can move into
+  Y_i^{k-1} now (``live`` of the iteration);
+- level k "blocking j": the remaining states of X_i^{k,j}; they violate
+  J_j^e and can stay inside X_i^{k,j}; blocking j gets a higher rank than
+  blocking j' < j.
+
+Ranks are numbered consecutively over the non-empty classes in the order
+(level 1 progress, level 1 blocking 0, ..., level 2 progress, ...).  The
+strategy always moves to a successor of least rank.  From a progress state
+that is strictly lower; from a blocking-j state it is either lower or again
+blocking j, and then both states violate J_j^e (Definition 1, item 2a) and
+the rank does not increase.  At a goal state (rank 0) the mode advances to
+the next goal the state does not satisfy (Definition 1, item 3: possibly
+past several goals satisfied at once).
+
+This differs from gr1c's own files (see README): gr1c tests the goal at an
+edge's target, annotates the target for the next unsatisfied goal, and uses
+the plain sublevel index with 0 only where every goal holds.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from gr1patch.compiler import Game
+from gr1patch.grammar.ast import InitMode
+
+from .automaton import Node, Strategy
+from .fixpoint import GoalIterates, Stats, env_goals_or_true
+from .realizability import Realizability, one_side_mode, realizable
+
+ANNOTATION = (
+    "gr1patch reach annotation (Definition 1 of Livingston et al.): rgrad == 0 "
+    "iff the state satisfies system goal `mode`; along every edge from rgrad > 0 "
+    "the mode is kept and rgrad strictly decreases, or both states violate a "
+    "common env goal and rgrad does not increase; from rgrad == 0 the mode "
+    "advances past the goals the state satisfies"
+)
+
+
+class Unrealizable(Exception):
+    """Synthesis asked of an unrealizable game; carries the verdict."""
+
+    def __init__(self, result: Realizability):
+        self.result = result
+        super().__init__("Unrealizable.")
+
+
+@dataclass
+class Ranking:
+    """Cumulative rank sets of one goal: ``upto[r]`` = states of rank <= r."""
+
+    upto: list[Any]
+    upto_primed: list[Any] = field(default_factory=list)
+
+    def rank_of(self, game: Game, cube: Any) -> int:
+        """Least r with the state cube inside ``upto[r]``."""
+        return _least(len(self.upto), lambda r: (cube & self.upto[r]) != game.bdd.false)
+
+
+def _least(n: int, ok: Callable[[int], bool]) -> int:
+    """Least r in 0..n-1 with ok(r), for monotone ok; ok(n-1) must hold."""
+    lo, hi = 0, n - 1
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if ok(mid):
+            hi = mid
+        else:
+            lo = mid + 1
+    return lo
+
+
+def ranking(game: Game, z: Any, goal: Any, it: GoalIterates) -> Ranking:
+    """The rank classes of one goal (see module docstring), cumulatively."""
+    bdd = game.bdd
+    env_goals = env_goals_or_true(game)
+    done = goal & z
+    upto = [done]
+    for k, y in enumerate(it.y):
+        level = y & ~done
+        if level == bdd.false:
+            continue
+        progress = level & it.live[k]
+        if progress != bdd.false:
+            done = done | progress
+            upto.append(done)
+        for j, _ in enumerate(env_goals):
+            blocking = it.x[k][j] & ~done
+            if blocking != bdd.false:
+                done = done | blocking
+                upto.append(done)
+    return Ranking(upto, [game.prime(u) for u in upto])
+
+
+def next_mode(game: Game, state_cube: Any, mode: int) -> int:
+    """Definition 1 item 3: the first goal after ``mode`` the state does not satisfy."""
+    n = len(game.sys_goals)
+    for step in range(1, n + 1):
+        p = (mode + step) % n
+        if p == mode or (state_cube & game.sys_goals[p]) == game.bdd.false:
+            return p
+    return mode
+
+
+@dataclass
+class SynthesisResult:
+    strategy: Strategy
+    realizability: Realizability
+    stats: Stats
+    timings: dict[str, float]
+
+
+def strategy_variables(game: Game) -> tuple[list, list]:
+    def decl(v):
+        return (v.name, None if v.is_bool else (v.low, v.high))
+
+    return [decl(v) for v in game.env_vars], [decl(v) for v in game.sys_vars]
+
+
+def _initial_states(game: Game, real: Realizability, rank0: Ranking) -> list[tuple[int, ...]]:
+    """The states of the initial nodes (mode 0), per the init interpretation."""
+    bdd, z = game.bdd, real.win.z
+    if real.init == InitMode.ALL_ENV_EXIST_SYS_INIT:
+        out = []
+        for a in bdd.pick_iter(real.required, care_vars=game.x_bits):
+            env = game.decode_env(a)
+            choices = game.env_cube(env) & game.sys_init & z
+            best = _least(len(rank0.upto), lambda r: (choices & rank0.upto[r]) != bdd.false)
+            pick = bdd.pick(choices & rank0.upto[best], care_vars=game.x_bits + game.y_bits)
+            out.append(game.decode(pick))
+        return sorted(out)
+    if real.init == InitMode.ONE_SIDE_INIT and one_side_mode(game) == "sys":
+        choices = real.required & z
+        best = _least(len(rank0.upto), lambda r: (choices & rank0.upto[r]) != bdd.false)
+        return [game.decode(bdd.pick(choices & rank0.upto[best], care_vars=game.x_bits + game.y_bits))]
+    return sorted(game.states(real.required))
+
+
+def synthesize(
+    game: Game,
+    init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
+    stats: Stats | None = None,
+    real: Realizability | None = None,
+) -> SynthesisResult:
+    """A winning strategy automaton with reach annotation; raises Unrealizable."""
+    stats = stats if stats is not None else Stats()
+    timings: dict[str, float] = {}
+    t0 = time.perf_counter()
+    if real is None:
+        real = realizable(game, init, stats=stats)
+    timings["winning set"] = time.perf_counter() - t0
+    if not real.realizable:
+        raise Unrealizable(real)
+    t1 = time.perf_counter()
+    z = real.win.z
+    ranks = [ranking(game, z, g, it) for g, it in zip(game.sys_goals, real.win.goals)]
+    strategy = build_automaton(game, ranks, _initial_states(game, real, ranks[0]))
+    strategy.extra["init"] = real.init.value
+    timings["automaton"] = time.perf_counter() - t1
+    return SynthesisResult(strategy, real, stats, timings)
+
+
+def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, ...]]) -> Strategy:
+    """Breadth-first construction from initial states (mode 0), least-rank moves."""
+    bdd = game.bdd
+    env, sys = strategy_variables(game)
+    strategy = Strategy(env, sys, extra={"annotation": ANNOTATION})
+    ids: dict[tuple[tuple[int, ...], int], int] = {}
+    queue: deque[int] = deque()
+    n_env = len(game.env_vars)
+
+    def node_for(state: tuple[int, ...], mode: int) -> int:
+        key = (state, mode)
+        i = ids.get(key)
+        if i is None:
+            i = len(strategy.nodes)
+            ids[key] = i
+            rgrad = ranks[mode].rank_of(game, game.state_cube(state))
+            strategy.nodes.append(Node(state, mode, rgrad, False))
+            queue.append(i)
+        return i
+
+    for s in initial:
+        strategy.nodes[node_for(s, 0)].initial = True
+
+    while queue:
+        i = queue.popleft()
+        node = strategy.nodes[i]
+        assign = game.state_assignment(node.state)
+        cube = bdd.cube(assign)
+        mode = node.mode if node.rgrad > 0 else next_mode(game, cube, node.mode)
+        target = ranks[mode].upto_primed
+        # Least-rank successors: a goal state may move anywhere in Z; any
+        # other state never needs more than its own rank.
+        limit = len(target) - 1 if node.rgrad == 0 or mode != node.mode else node.rgrad
+        env_moves = game.restrict(game.env_trans, assign)
+        sys_here = game.restrict(game.sys_trans, assign)
+        succ = []
+        for a in bdd.pick_iter(env_moves, care_vars=game.xp_bits):
+            env_next = game.decode_env(a, primed=True)
+            # Keep env' in the support: the rank sets are over env' and sys'.
+            moves = sys_here & bdd.cube(a)
+            r = _least(limit + 1, lambda r: (moves & target[r]) != bdd.false)
+            good = moves & target[r]
+            if good == bdd.false:
+                raise AssertionError(
+                    f"internal error: no winning move from state {node.state} (mode {mode}) "
+                    f"for env move {env_next}"
+                )
+            choice = bdd.pick(good, care_vars=game.xp_bits + game.yp_bits)
+            succ.append(env_next + game.decode_sys(choice, primed=True))
+        succ.sort()
+        node.trans = [node_for(s, mode) for s in succ]
+    return strategy
