@@ -90,10 +90,6 @@ def _declare(sections: list[Section], file: str, text: str | None):
     return tuple(env), tuple(sys)
 
 
-def _describe(v: Variable) -> str:
-    return "Boolean" if v.is_bool else f"integer [{v.low},{v.high}]"
-
-
 def _check_formula(
     e: Expr,
     section: str,
@@ -152,8 +148,8 @@ def _check_formula(
                 )
         if isinstance(node, Var) and not v.is_bool:
             raise _err(
-                f"'{name}' is an {_describe(v)} variable, not a Boolean: compare it with a "
-                f"number, e.g. {shown}={v.low}",
+                f"'{name}' is an integer variable with domain [{v.low},{v.high}], not a "
+                f"Boolean: compare it with a number, e.g. {shown}={v.low}",
                 node.pos,
                 text,
             )

@@ -255,20 +255,26 @@ def _found_phrase(tok: Token) -> str:
     return f"'{value}'"
 
 
-def _context(text: str, lark: Lark, upto: int) -> tuple[str | None, Token | None]:
-    """(current section, last token) of the tokens that start before ``upto``."""
+def _context(text: str, lark: Lark, upto: int) -> tuple[str | None, Token | None, int]:
+    """(current section, last token, open parentheses) before offset ``upto``."""
     section = None
     last = None
+    depth = 0
     try:
         for tok in lark.lex(text):
             if tok.start_pos >= upto:
                 break
             if tok.type in HEADERS:
                 section = HEADERS[tok.type]
+                depth = 0
+            elif tok.type == "LPAR":
+                depth += 1
+            elif tok.type == "RPAR":
+                depth -= 1
             last = tok
     except UnexpectedInput:
         pass
-    return section, last
+    return section, last, depth
 
 
 def _end_of(tok: Token) -> tuple[int, int]:
@@ -279,9 +285,12 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str, lark: Lark) -> SpecE
     if isinstance(e, UnexpectedToken):
         tok = e.token
         at = tok.start_pos if tok.type != "$END" else len(text)
-        section, last = _context(text, lark, at)
+        section, last, depth = _context(text, lark, at)
         found_header = tok.type in HEADERS or tok.type == "$END"
         expected = set(e.expected) if e.expected else set()
+        # LALR merges states, so the table may offer ')' with none open.
+        if depth <= 0:
+            expected.discard("RPAR")
         message = f"expected {_expected_phrase(expected, section, found_header)}, found {_found_phrase(tok)}"
         if found_header and last is not None:
             line, column = _end_of(last)
@@ -291,7 +300,7 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str, lark: Lark) -> SpecE
             line, column = tok.line, tok.column
         return SpecError(message, file, line, column, text)
     if isinstance(e, UnexpectedCharacters):
-        section, _ = _context(text, lark, e.pos_in_stream)
+        section, _, _ = _context(text, lark, e.pos_in_stream)
         ch = text[e.pos_in_stream] if e.pos_in_stream < len(text) else ""
         where = f" in the {section} section" if section else ""
         if ch == ":":
