@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import click
 
+from gr1patch.grammar import parse_spec_file
 from gr1patch.grammar.errors import InputError
 from gr1patch.solver.formats import WRITERS, detect_format, read_strategy
 
@@ -37,10 +38,6 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None) 
             "give the specification with --spec SPEC",
             name,
         )
-    spec = None
-    if spec_path is not None:
-        from gr1patch.grammar import parse_spec_file
-
-        spec = parse_spec_file(spec_path)
+    spec = parse_spec_file(spec_path) if spec_path is not None else None
     result = read_strategy(text, name, spec)
     write_output(WRITERS[fmt](result), output)

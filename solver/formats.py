@@ -33,6 +33,7 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Callable, Union
 
+from gr1patch.grammar.ast import Spec
 from gr1patch.grammar.errors import InputError
 from gr1patch.solver.automaton import Node, Strategy, VarDecl
 
@@ -58,7 +59,7 @@ ANNOTATION_GR1C = "gr1c"
 
 # A spec, or the (env, sys) lists of (name, domain) it declares.
 Variables = tuple[list[VarDecl], list[VarDecl]]
-SpecLike = Union["Spec", Variables, None]  # noqa: F821 (grammar.ast.Spec)
+SpecLike = Union[Spec, Variables, None]
 
 
 def _producer() -> str:
@@ -71,7 +72,7 @@ def _producer() -> str:
 # ---------------------------------------------------------------- variables
 
 
-def strategy_variables(spec) -> Variables:
+def strategy_variables(spec: Spec) -> Variables:
     """The (env, sys) lists of (name, domain) of a Spec; Booleans -> None."""
     env = [(v.name, None if v.domain is None else tuple(v.domain)) for v in spec.env_vars]
     sys_ = [(v.name, None if v.domain is None else tuple(v.domain)) for v in spec.sys_vars]
@@ -81,7 +82,7 @@ def strategy_variables(spec) -> Variables:
 def _as_variables(spec: SpecLike) -> Variables | None:
     if spec is None:
         return None
-    if hasattr(spec, "env_vars"):
+    if isinstance(spec, Spec):
         return strategy_variables(spec)
     env, sys_ = spec
     return [(n, None if d is None else tuple(d)) for n, d in env], [
@@ -450,7 +451,7 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         )
         mode, rgrad, initial = raw["mode"], raw["rgrad"], raw["initial"]
         if not _is_int(mode) or mode < -1:
-            err(f"{base}.mode: expected a non-negative integer (goal index), found {_show(mode)}", nid)
+            err(f"{base}.mode: expected a non-negative integer (goal index) or -1, found {_show(mode)}", nid)
         if not _is_int(rgrad) or rgrad < -1:
             err(f"{base}.rgrad: expected a non-negative integer or -1 (unknown), found {_show(rgrad)}", nid)
         if not isinstance(initial, bool):
@@ -570,7 +571,7 @@ def read_aut(text: str, file: str = "<input>", spec: SpecLike = None) -> Strateg
         tok, col = toks[pos]
         mode = as_int(tok, col, lineno, "goal mode")
         if mode < -1:
-            err(f"goal mode must be non-negative, found {mode}", lineno, col)
+            err(f"goal mode must be a non-negative integer or -1, found {mode}", lineno, col)
         tok, col = toks[pos + 1]
         rgrad = as_int(tok, col, lineno, "reach annotation rgrad")
         if rgrad < -1:

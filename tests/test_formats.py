@@ -415,3 +415,42 @@ def test_check_variables_mismatch(env, sys_, match):
 def test_json_checked_against_spec():
     with pytest.raises(InputError, match="Y_r"):
         read_strategy(good_json(), "a.json", spec_of(ENV, [("y", None), ("Y_r", (0, 4))]))
+
+
+# ------------------------------------------------------------ property test
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@st.composite
+def strategies(draw):
+    def decls(prefix):
+        n = draw(st.integers(0, 3))
+        out = []
+        for k in range(n):
+            hi = draw(st.one_of(st.none(), st.integers(0, 20)))
+            out.append((f"{prefix}{k}", None if hi is None else (0, hi)))
+        return out
+
+    env, sys_ = decls("e"), decls("s")
+    if not env and not sys_:
+        sys_ = [("s0", None)]
+    variables = env + sys_
+    n = draw(st.integers(0, 6))
+    nodes = []
+    for _ in range(n):
+        state = tuple(draw(st.integers(0, 1 if d is None else d[1])) for _, d in variables)
+        trans = draw(st.lists(st.integers(0, n - 1), max_size=4))
+        nodes.append(Node(state, draw(st.integers(0, 3)), draw(st.integers(-1, 9)),
+                          draw(st.booleans()), trans))
+    return Strategy(env, sys_, nodes)
+
+
+@settings(max_examples=60, deadline=None)
+@given(strategies())
+def test_round_trip_property(s):
+    same_nodes(s, read_strategy(write_json(s, date=DATE), "p.json"))
+    same_nodes(s, read_strategy(write_aut(s), "p.aut", (s.env, s.sys)))
+    write_dot(s)
+    write_txt(s)
