@@ -43,8 +43,5 @@ def main() -> None:
 # Each command lives in its own module; register it here.
 from . import convert  # noqa: E402
 cli.add_command(convert.convert)
-from . import families  # noqa: E402
-cli.add_command(families.gridworld)
-cli.add_command(families.family)
 from . import check  # noqa: E402
 cli.add_command(check.check)
