@@ -353,7 +353,8 @@ class ExplicitGame:
         - ``ALL_INIT``: every state satisfying both is winning.
         - ``ONE_SIDE_INIT``: with a SYSINIT, some state satisfying it is
           winning; otherwise every state satisfying ENVINIT (or every state
-          when both are empty) is winning.  Both sections given is an error.
+          when both are empty) is winning.  (Both sections given, which the
+          parser rejects, is read as ``ALL_INIT``.)
         """
         init = InitMode(init)
         w = self.winning_set() if win is None else win
@@ -364,11 +365,9 @@ class ExplicitGame:
             )
         if init is InitMode.ALL_INIT:
             return self.init_states() <= w
-        if self.spec.env_init is not None and self.spec.sys_init is not None:
-            raise ValueError("ONE_SIDE_INIT allows at most one of ENVINIT and SYSINIT")
-        if self.spec.sys_init is not None:
+        if self.spec.sys_init is not None and self.spec.env_init is None:
             return bool(self.sat(self.sys_init) & w)
-        return self.sat(self.env_init) <= w
+        return self.init_states() <= w
 
 
 def winning_states(spec: Spec) -> set[tuple[int, ...]]:
