@@ -52,6 +52,7 @@ __all__ = [
     "strategy_variables",
     "check_variables",
     "detect_format",
+    "annotation_convention",
 ]
 
 ANNOTATION_OURS = "gr1patch"
@@ -130,6 +131,19 @@ def check_variables(strategy: Strategy, spec: SpecLike, file: str = "<strategy>"
                 f"{msg} (strategy: {len(have)} {side} variables, specification: {len(expect)})",
                 file,
             )
+
+
+def annotation_convention(strategy: Strategy) -> str | None:
+    """Which convention ``mode``/``rgrad`` follow, from ``strategy.extra``.
+
+    ``"gr1c"`` for gr1c's files, ``"gr1patch"`` for ours (any other
+    ``annotation`` value: synthesis may store a longer description there),
+    ``None`` when unknown (aut files carry no metadata).
+    """
+    value = strategy.extra.get("annotation")
+    if value is None:
+        return None
+    return ANNOTATION_GR1C if value == ANNOTATION_GR1C else ANNOTATION_OURS
 
 
 # ------------------------------------------------------------------ writers

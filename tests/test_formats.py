@@ -16,6 +16,7 @@ from gr1patch.solver.formats import (
     ANNOTATION_GR1C,
     ANNOTATION_OURS,
     WRITERS,
+    annotation_convention,
     check_variables,
     read_strategy,
     read_strategy_file,
@@ -99,6 +100,11 @@ def test_json_extra_metadata_round_trips():
     s.extra = {"spec": "a.spc", "init": "ALL_INIT"}
     back = read_strategy(write_json(s, date=DATE), "s.json")
     assert back.extra == {"annotation": ANNOTATION_OURS, "spec": "a.spc", "init": "ALL_INIT"}
+    assert annotation_convention(back) == ANNOTATION_OURS
+    s.extra = {"annotation": "a long description of Definition 1"}
+    back = read_strategy(write_json(s, date=DATE), "s.json")
+    assert back.extra == s.extra and annotation_convention(back) == ANNOTATION_OURS
+    assert annotation_convention(read_strategy(write_aut(s), "s.aut", VARS)) is None
 
 
 def test_empty_strategy_round_trips():
@@ -167,6 +173,7 @@ def test_gr1c_json_with_address_ids():
     assert s.nodes[0] == Node((0, 3, 1, 4), 0, 1, True, [1, 0])
     assert s.extra == {"annotation": ANNOTATION_GR1C, "producer": "0.13.4"}
     assert s.node_name(1) == "0x1e7d120"
+    assert annotation_convention(s) == ANNOTATION_GR1C
     assert "State 0x1e7d120" in write_txt(s)
     # Converted to ours: ids renumbered, the convention stays labelled.
     ours = json.loads(write_json(s, date=DATE))
