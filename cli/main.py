@@ -45,3 +45,5 @@ from . import convert  # noqa: E402
 cli.add_command(convert.convert)
 from . import check  # noqa: E402
 cli.add_command(check.check)
+from . import verify  # noqa: E402
+cli.add_command(verify.verify)

@@ -1,0 +1,53 @@
+"""``gr1patch verify``: independent check of a strategy automaton against a spec."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import click
+
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_spec
+from gr1patch.solver.formats import detect_format, read_strategy
+from gr1patch.solver.verify import verify as verify_strategy
+
+from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, init_option, read_input
+
+
+@click.command("verify")
+@click.argument("spec_path", metavar="SPEC")
+@click.argument("strategy_path", metavar="STRATEGY")
+@init_option
+@click.option("--no-annotation", "no_annotation", is_flag=True,
+              help="Do not check the reach annotation (Definition 1); use for gr1c's "
+                   "strategies, whose mode/rgrad follow another convention.")
+@click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
+@bdd_option
+@guarded
+def verify(spec_path: str, strategy_path: str, init, no_annotation: bool, as_json: bool,
+           bdd: str | None) -> None:
+    """Check that STRATEGY (gr1c JSON or aut, ours or gr1c's) is a winning strategy for SPEC.
+
+    Checks the variables and domains, initial coverage (--init), that every
+    node answers every env move with a legal move, the reach annotation
+    (Definition 1 of the paper; skip with --no-annotation), and the GR(1)
+    objective on the automaton graph.  Exit 0 if all hold, 1 with a report
+    of the violations otherwise, 2 on unreadable input.
+    """
+    spec_text, spec_name = read_input(spec_path)
+    spec = parse_spec(spec_text, spec_name, init=init)
+    text, name = read_input(strategy_path)
+    # JSON names its variables: a mismatch is a verification failure (exit 1),
+    # not a reading error.  aut does not: it is read with the spec's.
+    is_aut = bool(text.strip()) and detect_format(text) == "aut"
+    strategy = read_strategy(text, name, spec if is_aut else None)
+    game = compile_spec(spec, backend=bdd)
+    result = verify_strategy(game, strategy, init=init, annotation=not no_annotation)
+    if as_json:
+        click.echo(json.dumps(result.to_json(strategy), indent=2))
+    elif result.ok:
+        click.echo(result.summary())
+    else:
+        click.echo(result.report(strategy))
+    sys.exit(EXIT_OK if result.ok else EXIT_NEGATIVE)
