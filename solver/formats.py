@@ -21,7 +21,10 @@ convention of ``mode``/``rgrad``:
   ``extra`` is not one of ours (so gr1c's), keeping the producer under
   ``"producer"`` and a non-empty foreign ``extra`` text under ``"text"``.
 
-``aut`` files carry no metadata: reading one gives ``extra == {}``.
+Any ``annotation`` value other than ``"gr1c"`` means ours (synthesis stores
+a sentence describing Definition 1 there); ``annotation_convention`` tells
+them apart.  ``aut`` files carry no metadata: reading one gives
+``extra == {}``.
 """
 
 from __future__ import annotations
