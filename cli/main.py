@@ -47,3 +47,6 @@ from . import check  # noqa: E402
 cli.add_command(check.check)
 from . import verify  # noqa: E402
 cli.add_command(verify.verify)
+from . import families  # noqa: E402
+cli.add_command(families.gridworld)
+cli.add_command(families.family)
