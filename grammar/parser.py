@@ -252,7 +252,7 @@ def _found_phrase(tok: Token) -> str:
         value = "& " + value[-2:]
     if len(value) > 20:
         value = value[:20] + "..."
-    return f"'{value}'"
+    return f'"{value}"' if "'" in value else f"'{value}'"
 
 
 def _context(text: str, lark: Lark, upto: int) -> tuple[str | None, Token | None, int]:
@@ -291,7 +291,10 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str, lark: Lark) -> SpecE
         # LALR merges states, so the table may offer ')' with none open.
         if depth <= 0:
             expected.discard("RPAR")
-        message = f"expected {_expected_phrase(expected, section, found_header)}, found {_found_phrase(tok)}"
+        found = _found_phrase(tok)
+        if tok.type == "RPAR" and depth <= 0:
+            found += " with no '(' open"
+        message = f"expected {_expected_phrase(expected, section, found_header)}, found {found}"
         if found_header and last is not None:
             line, column = _end_of(last)
         elif tok.type == "$END":

@@ -1,0 +1,3 @@
+# expect: 3:14: expected a number, found ';'
+SYS: y [0,3];
+SYSINIT: y = ;

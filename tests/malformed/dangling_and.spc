@@ -1,0 +1,3 @@
+# expect: 3:13: expected a formula, found ';'
+SYS: x;
+SYSINIT: x &;

@@ -1,0 +1,3 @@
+# expect: 3:11: expected a formula, found ';'
+SYS: x;
+SYSINIT: !;

@@ -1,0 +1,2 @@
+# expect: 2:13: expected ']', found 'z'
+SYS: y [0,3 z;

@@ -1,0 +1,2 @@
+# expect: 2:11: expected a number, found ']'
+SYS: y [0,];

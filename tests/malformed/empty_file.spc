@@ -1,0 +1,2 @@
+# expect: 1:1: no variables declared: declare at least one variable in
+

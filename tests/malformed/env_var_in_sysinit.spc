@@ -1,0 +1,4 @@
+# expect: 4:11: SYSINIT may mention only system variables, found
+ENV: e;
+SYS: x;
+SYSINIT: !e;

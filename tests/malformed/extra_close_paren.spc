@@ -1,0 +1,3 @@
+# expect: 3:15: expected ';' to end the SYSINIT section, found ')' with no
+SYS: x;
+SYSINIT: x & x);

@@ -1,0 +1,3 @@
+# expect: 3:16: expected a formula, found ';'
+SYS: x y;
+SYSINIT: x <-> ;

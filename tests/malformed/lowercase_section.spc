@@ -1,0 +1,2 @@
+# expect: 2:1: expected a section header such as 'SYS:', found 'sys'
+sys: x;

@@ -1,0 +1,3 @@
+# expect: 3:1: expected a section header such as 'SYS:', found 'OUTPUTS'
+SYS: x;
+OUTPUTS: x;
