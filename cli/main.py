@@ -43,10 +43,13 @@ def main() -> None:
 # Each command lives in its own module; register it here.
 from . import convert  # noqa: E402
 cli.add_command(convert.convert)
+from . import families  # noqa: E402
+cli.add_command(families.gridworld)
+cli.add_command(families.family)
 from . import check  # noqa: E402
 cli.add_command(check.check)
 from . import verify  # noqa: E402
 cli.add_command(verify.verify)
-from . import families  # noqa: E402
-cli.add_command(families.gridworld)
-cli.add_command(families.family)
+from . import synth  # noqa: E402
+cli.add_command(synth.realizable)
+cli.add_command(synth.synth)

@@ -41,6 +41,7 @@ from gr1patch.compiler import Game
 from gr1patch.grammar.ast import InitMode
 
 from .automaton import Node, Strategy
+from .formats import ANNOTATION_OURS
 from .fixpoint import GoalIterates, Stats, env_goals_or_true
 from .realizability import Realizability, one_side_mode, realizable
 
@@ -179,7 +180,7 @@ def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, .
     """Breadth-first construction from initial states (mode 0), least-rank moves."""
     bdd = game.bdd
     env, sys = strategy_variables(game)
-    strategy = Strategy(env, sys, extra={"annotation": ANNOTATION})
+    strategy = Strategy(env, sys, extra={"annotation": ANNOTATION_OURS, "annotation_rule": ANNOTATION})
     ids: dict[tuple[tuple[int, ...], int], int] = {}
     queue: deque[int] = deque()
     n_env = len(game.env_vars)

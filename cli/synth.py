@@ -1,0 +1,131 @@
+"""``gr1patch realizable`` and ``gr1patch synth``: decide a spec, write its strategy."""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import click
+
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_spec
+from gr1patch.grammar.ast import InitMode
+from gr1patch.solver import Stats, Unrealizable, realizable as decide, synthesize
+from gr1patch.solver.formats import WRITERS
+
+from .common import (
+    EXIT_OK,
+    EXIT_UNREALIZABLE,
+    bdd_option,
+    guarded,
+    init_option,
+    read_input,
+    write_output,
+)
+
+format_option = click.option(
+    "-t",
+    "--type",
+    "fmt",
+    type=click.Choice(sorted(WRITERS)),
+    default="json",
+    show_default=True,
+    help="Output format (gr1c JSON, gr1c aut, Graphviz DOT, plain text).",
+)
+verbose_option = click.option(
+    "-v", "--verbose", is_flag=True, help="Log fixpoint iterations, Pre calls and time per phase on stderr."
+)
+
+
+def log(verbose: bool, message: str) -> None:
+    if verbose:
+        click.echo(f"gr1patch: {message}", err=True)
+
+
+def load_game(spec_path: str, init: InitMode, bdd: str | None, verbose: bool):
+    """Parse, report warnings, compile; (spec, game)."""
+    t0 = time.perf_counter()
+    text, name = read_input(spec_path)
+    spec = parse_spec(text, name, init=init)
+    for w in spec.warnings:
+        click.echo(w.format(), err=True)
+    t1 = time.perf_counter()
+    game = compile_spec(spec, backend=bdd)
+    t2 = time.perf_counter()
+    log(verbose, f"parse {t1 - t0:.3f} s, compile {t2 - t1:.3f} s ({game.backend})")
+    return spec, game
+
+
+def report_unrealizable(game, result) -> None:
+    click.echo("Unrealizable.")
+    examples = result.losing_examples(game)
+    if examples == [{}]:
+        click.echo("No state satisfying the initial conditions is winning.", err=True)
+    elif examples:
+        what = "initial env valuations" if result.losing_is_env else "initial states"
+        click.echo(f"Losing {what} (first {len(examples)}):", err=True)
+        for e in examples:
+            click.echo("  " + ", ".join(f"{k}={v}" for k, v in e.items()), err=True)
+
+
+def reject_reach(spec) -> None:
+    if spec.reach:
+        click.echo(
+            f"{spec.file}: error: this is a reachability game (SYSGOAL: <> f); "
+            "GR(1) commands need []<> goals",
+            err=True,
+        )
+        sys.exit(2)
+
+
+@click.command("realizable")
+@click.argument("spec_path", metavar="SPEC")
+@init_option
+@bdd_option
+@verbose_option
+@guarded
+def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -> None:
+    """Decide realizability of SPEC: prints Realizable. (exit 0) or Unrealizable. (exit 3)."""
+    spec, game = load_game(spec_path, init, bdd, verbose)
+    reject_reach(spec)
+    stats = Stats()
+    t0 = time.perf_counter()
+    result = decide(game, init, stats=stats)
+    log(verbose, f"winning set {time.perf_counter() - t0:.3f} s; {stats.summary()}")
+    for w in result.warnings:
+        click.echo(f"{spec.file}: warning: {w}", err=True)
+    if not result.realizable:
+        report_unrealizable(game, result)
+        sys.exit(EXIT_UNREALIZABLE)
+    click.echo("Realizable.")
+    sys.exit(EXIT_OK)
+
+
+@click.command("synth")
+@click.argument("spec_path", metavar="SPEC")
+@format_option
+@click.option("-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout.")
+@init_option
+@bdd_option
+@verbose_option
+@guarded
+def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str | None, verbose: bool) -> None:
+    """Synthesize a winning strategy for SPEC, annotated with goal mode and reach annotation.
+
+    Exit 0 with the strategy (JSON by default, like gr1c), 3 if SPEC is
+    unrealizable (the losing initial valuations are listed on stderr).
+    """
+    spec, game = load_game(spec_path, init, bdd, verbose)
+    reject_reach(spec)
+    stats = Stats()
+    try:
+        result = synthesize(game, init, stats=stats)
+    except Unrealizable as e:
+        log(verbose, stats.summary())
+        report_unrealizable(game, e.result)
+        sys.exit(EXIT_UNREALIZABLE)
+    for w in result.realizability.warnings:
+        click.echo(f"{spec.file}: warning: {w}", err=True)
+    phases = ", ".join(f"{k} {v:.3f} s" for k, v in result.timings.items())
+    log(verbose, f"{phases}; {stats.summary()}; {len(result.strategy.nodes)} nodes")
+    write_output(WRITERS[fmt](result.strategy), output)
