@@ -1,0 +1,145 @@
+"""Tests of ``gr1patch check``: summary, --echo, --json, --edc, exit codes, errors."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gr1patch.cli.main import cli
+
+MALFORMED = Path(__file__).parent / "malformed"
+MALFORMED_FILES = sorted(MALFORMED.glob("*.spc")) + sorted(MALFORMED.glob("*.edc"))
+# The spec the malformed .edc files are read against.
+EDC_BASE = "ENV: e [0,3] f;\nSYS: s [0,9] t;\n"
+
+SPEC = """\
+ENV: e;
+SYS: x y [0,4];
+ENVINIT: !e;
+ENVTRANS: [] (e <-> !e');
+ENVGOAL: []<> e;
+SYSINIT: y = 0;
+SYSTRANS: [] (y' <= 4) & [] (x | e & x');
+SYSGOAL: []<> y = 4 & []<> (y = 0 & !x);
+"""
+
+
+def run(args, input=None):
+    return CliRunner().invoke(cli, args, input=input)
+
+
+@pytest.fixture
+def spec_file(tmp_path):
+    p = tmp_path / "s.spc"
+    p.write_text(SPEC)
+    return p
+
+
+def test_summary(spec_file):
+    r = run(["check", str(spec_file)])
+    assert r.exit_code == 0
+    out = r.stdout
+    assert "3 variables (1 env, 2 sys), 5 bits" in out
+    assert re.search(r"env e\s+boolean\s+1 bit\n", out)
+    assert re.search(r"sys y\s+\[0,4\]\s+3 bits\n", out)
+    assert "SYSTRANS: 2 conjuncts" in out
+    assert "SYSGOAL:  2 goals" in out
+    assert "ENVGOAL:  1 goal\n" in out
+    # the unparenthesised `x | e & x'` is warned about on stderr
+    assert f"{spec_file}:7:36: warning:" in r.stderr
+    assert "warning" not in out.replace("1 warning", "")
+
+
+def test_stdin_and_echo():
+    r = run(["check", "--echo", "-"], input=SPEC)
+    assert r.exit_code == 0
+    assert r.stdout.splitlines() == [
+        "ENVINIT: (!e)",
+        "SYSINIT: y=0",
+        "ENVTRANS: [](e <-> (!e'))",
+        "SYSTRANS: []y'<=4",
+        "SYSTRANS: []((x | e) & x')",
+        "ENVGOAL: []<>e",
+        "SYSGOAL: []<>y=4",
+        "SYSGOAL: []<>(y=0 & (!x))",
+    ]
+    assert "<stdin>:7:" in r.stderr
+
+
+def test_json(spec_file):
+    r = run(["check", "--json", str(spec_file)])
+    assert r.exit_code == 0
+    data = json.loads(r.stdout)
+    assert data["variables"][2] == {"name": "y", "side": "sys", "domain": [0, 4], "bits": 3}
+    assert data["bits"] == 5
+    assert data["sections"] == {
+        "ENVINIT": 1, "SYSINIT": 1, "ENVTRANS": 1, "SYSTRANS": 2, "ENVGOAL": 1, "SYSGOAL": 2
+    }
+    assert data["reach"] is False
+    assert [(w["line"], w["column"]) for w in data["warnings"]] == [(7, 36)]
+
+
+def test_init_option_changes_checks(tmp_path):
+    p = tmp_path / "i.spc"
+    p.write_text("ENV: e; SYS: x;\nSYSINIT: e & x;\n")
+    assert run(["check", str(p)]).exit_code == 2
+    assert run(["check", "--init", "all_init", str(p)]).exit_code == 0
+
+
+def test_edc_option(spec_file, tmp_path):
+    edc = tmp_path / "c.edc"
+    edc.write_text("0 1 2\nrestrict 0 1 2 1\nblocksys 0 4\n")
+    r = run(["check", str(spec_file), "--edc", str(edc)])
+    assert r.exit_code == 0
+    assert "c.edc: 1 neighbourhood state, 1 restrict, 1 blocksys" in r.stdout
+
+
+def test_missing_file_is_bad_input(tmp_path):
+    r = run(["check", str(tmp_path / "none.spc")])
+    assert r.exit_code == 2
+    assert "none.spc" in r.stderr and "Traceback" not in r.output
+
+
+def _expectation(path: Path) -> tuple[int, int, str, list[str]]:
+    text = path.read_text()
+    m = re.search(r"^# expect: (\d+):(\d+): (.*)$", text, re.M)
+    assert m, f"{path.name} has no '# expect: LINE:COL: fragment' header"
+    args = re.search(r"^# args: (.*)$", text, re.M)
+    return int(m.group(1)), int(m.group(2)), m.group(3), args.group(1).split() if args else []
+
+
+def test_malformed_corpus_is_large_enough():
+    assert len(MALFORMED_FILES) >= 40
+
+
+@pytest.mark.parametrize("path", MALFORMED_FILES, ids=lambda p: p.name)
+def test_malformed_file(path, tmp_path):
+    line, column, fragment, args = _expectation(path)
+    if path.suffix == ".edc":
+        base = tmp_path / "base.spc"
+        base.write_text(EDC_BASE)
+        r = run(["check", *args, str(base), "--edc", str(path)])
+    else:
+        r = run(["check", *args, str(path)])
+    assert r.exit_code == 2
+    first = r.stderr.splitlines()[0]
+    assert first.startswith(f"{path}:{line}:{column}: error: "), first
+    assert fragment in first
+    assert "Traceback" not in r.output
+    # never a lark terminal name in a message for people
+    assert not re.search(r"\b(SEMI|NAME|LPAR|RPAR|SEP_ALWAYS|_KW|\$END|INT)\b", first)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.text(alphabet="ENVSYTRAIGOL:;[]<>-!&|()'=xye0123 \n#", max_size=100))
+def test_cli_never_shows_a_traceback(text):
+    r = run(["check", "-"], input=text)
+    assert r.exit_code in (0, 2)
+    assert "Traceback" not in r.output
+    assert r.exception is None or isinstance(r.exception, SystemExit)
