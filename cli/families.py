@@ -94,13 +94,20 @@ def gridworld_new(rows, cols, density, seed, check, max_tries, output) -> None:
     show_default=True,
     help="Directory for STEM-block.edc and STEM-blocked.spc (STEM: SPEC's file name without .spc).",
 )
+@click.option(
+    "--keep-realizable",
+    is_flag=True,
+    help="Choose only cells whose blocking keeps SPEC realizable (checked with the solver).",
+)
 @guarded
-def gridworld_block(spec, strategy, seed, radius, output_dir) -> None:
+def gridworld_block(spec, strategy, seed, radius, output_dir, keep_realizable) -> None:
     """Block a random cell that STRATEGY visits, for a SPEC made by `gridworld new`.
 
     Writes the edge changes (.edc: the neighbourhood N, then `blocksys r c`)
     and the changed spec (SPEC plus []!((Y_r' = r) & (Y_c' = c)) in SYSTRANS),
-    and prints the blocked cell.  STRATEGY is gr1c JSON or aut.
+    and prints the blocked cell.  STRATEGY is gr1c JSON or aut.  The cell may
+    cut the grid and make the changed spec unrealizable unless
+    --keep-realizable is given.
     """
     from gr1patch.grammar import parse_spec
     from gr1patch.solver.formats import read_strategy_file
@@ -109,7 +116,8 @@ def gridworld_block(spec, strategy, seed, radius, output_dir) -> None:
     parsed = parse_spec(text, name)
     world = gw.parse_world(text, name)
     strat = read_strategy_file(strategy, parsed)
-    result = gw.block(world, strat, seed, radius, spec_text=text)
+    checker = gw.solver_realizable if keep_realizable else None
+    result = gw.block(world, strat, seed, radius, spec_text=text, is_realizable=checker)
     stem = Path(name).stem if spec != "-" else "gridworld"
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)

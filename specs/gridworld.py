@@ -175,7 +175,9 @@ def solver_realizable(world: World) -> bool:
     from gr1patch.solver import realizable
 
     spec = parse_spec(world_spec(world), "<gridworld>")
-    return bool(realizable(compile_spec(spec), InitMode.ALL_ENV_EXIST_SYS_INIT))
+    result = realizable(compile_spec(spec), InitMode.ALL_ENV_EXIST_SYS_INIT)
+    # ``realizable`` returns a report whose ``realizable`` field is the answer.
+    return bool(getattr(result, "realizable", result))
 
 
 def _default_checker() -> Optional[Callable[[World], bool]]:
@@ -593,24 +595,42 @@ def block(
     seed: int,
     radius: int = 1,
     spec_text: Optional[str] = None,
+    is_realizable: Optional[Callable[[World], bool]] = None,
 ) -> Block:
     """Put a new static obstacle on a random cell the strategy visits.
 
     Returns ``(edc_text, changed_spec_text, cell)`` (a :class:`Block`, whose
     ``world`` has the cell in ``robot_blocked``).  The change is applied to
     ``spec_text`` if given (the spec file the strategy was made for), else
-    to ``world_spec(world)``.  Raises InputError when no visited cell can be
-    blocked.
+    to ``world_spec(world)``.
+
+    The candidates (:func:`block_candidates`) are shuffled with
+    ``random.Random(seed)`` and the first is taken.  With ``is_realizable``
+    (e.g. :func:`solver_realizable`) the first whose changed world passes
+    :func:`plausible` and ``is_realizable`` is taken instead, so the change
+    keeps the spec realizable; without it the change may make the spec
+    unrealizable (a cut cell), as in the paper's experiment.  Raises
+    InputError when no visited cell qualifies.
     """
     candidates = block_candidates(world, strategy)
-    if not candidates:
-        raise InputError(
-            "the strategy visits no cell that can be blocked "
-            "(every visited cell is the initial cell, a goal, the obstacle's base or already blocked)",
-            "<strategy>",
+    random.Random(seed).shuffle(candidates)
+    cell = None
+    for p in candidates:
+        if is_realizable is None:
+            cell = p
+            break
+        changed = replace(world, robot_blocked=world.robot_blocked + (p,))
+        if plausible(changed) and is_realizable(changed):
+            cell = p
+            break
+    if cell is None:
+        why = (
+            "(every visited cell is the initial cell, a goal, the obstacle's base or already blocked)"
+            if not candidates
+            else f"without making the spec unrealizable ({len(candidates)} candidate(s) tried)"
         )
-    cell = random.Random(seed).choice(candidates)
+        raise InputError(f"the strategy visits no cell that can be blocked {why}", "<strategy>")
     base_text = world_spec(world) if spec_text is None else spec_text
-    changed = add_robot_block(base_text, world, cell)
+    changed_text = add_robot_block(base_text, world, cell)
     new_world = replace(world, robot_blocked=world.robot_blocked + (cell,))
-    return Block(edc_text(world, cell, radius, seed), changed, cell, new_world)
+    return Block(edc_text(world, cell, radius, seed), changed_text, cell, new_world)

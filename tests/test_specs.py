@@ -35,7 +35,11 @@ def symbolic_realizable():
         from gr1patch.solver import realizable
     except ImportError:
         return None
-    return lambda text: realizable(compile_spec(parse_spec(text, "<gw>")), InitMode.ALL_ENV_EXIST_SYS_INIT)
+    def check(text):
+        r = realizable(compile_spec(parse_spec(text, "<gw>")), InitMode.ALL_ENV_EXIST_SYS_INIT)
+        return bool(getattr(r, "realizable", r))
+
+    return check
 
 
 # --------------------------------------------------------------- generation
@@ -271,6 +275,35 @@ def test_block_twice():
     assert gw.world_spec(gw.parse_world(changed2)) == changed2
 
 
+def test_block_keep_realizable():
+    w = gw.gridworld(4, 20, 0.3, 7, is_realizable=ANY)
+    strat = fake_strategy(w, _some_path(w))
+    with pytest.raises(gw.InputError, match="unrealizable"):
+        gw.block(w, strat, 0, is_realizable=lambda w: False)
+    # Cells that cut I or a goal off are skipped by the graph pre-filter.
+    for s in range(10):
+        b = gw.block(w, strat, s, is_realizable=ANY)
+        assert gw.plausible(b.world)
+
+
+def test_block_with_synthesized_strategy():
+    try:
+        from gr1patch.compiler import compile_spec
+        from gr1patch.solver import synthesize
+    except ImportError:
+        pytest.skip("gr1patch.solver.synthesize is not available yet")
+    check = symbolic_realizable()
+    w = gw.gridworld(4, 20, 0.3, 11)
+    text = gw.world_spec(w)
+    result = synthesize(compile_spec(parse_spec(text, "gw.spc")))
+    strat = getattr(result, "strategy", result)
+    visited = gw.visited_cells(strat)
+    for s in range(3):
+        b = gw.block(w, strat, s, spec_text=text, is_realizable=gw.solver_realizable)
+        assert b.cell in visited
+        assert check(b.changed_spec_text)
+
+
 # -------------------------------------------------------------- realizability
 
 
@@ -367,8 +400,14 @@ def test_bundled_example():
     edc = example_path("gridworld-block.edc").read_text()
     changes = parse_edc(edc, spec, "gridworld-block.edc")
     (cmd,) = changes.changes
-    changed = parse_spec(example_path("gridworld-blocked.spc").read_text(), "blocked")
+    changed_text = example_path("gridworld-blocked.spc").read_text()
+    changed = parse_spec(changed_text, "blocked")
     assert _cells(changed.sys_trans[-1], gw.ROBOT_VARS, True) == [cmd.target]
+    assert gw.parse_world(changed_text).robot_blocked == (cmd.target,)
+    assert gw.edc_text(w, cmd.target, 1, 7) == edc
+    check = symbolic_realizable()
+    if check is not None:
+        assert check(text) and check(changed_text)
 
 
 # ------------------------------------------------------------------------ CLI
