@@ -99,9 +99,15 @@ def _check_formula(
     text: str | None,
     warnings: list[Diagnostic],
 ) -> None:
+    # One warning per unparenthesised mix, at its outermost operator.
+    reported: set[int] = set()
     for node in walk(e):
         if isinstance(node, Nary):
-            _check_mix(node, text, warnings)
+            if id(node) not in reported and _check_mix(node, text, warnings):
+                inner = node.args[0]
+                while isinstance(inner, Nary) and not inner.grouped:
+                    reported.add(id(inner))
+                    inner = inner.args[0]
             continue
         if not isinstance(node, (Var, Cmp)):
             continue
@@ -174,7 +180,8 @@ def _check_formula(
                 )
 
 
-def _check_mix(node: Nary, text: str | None, warnings: list[Diagnostic]) -> None:
+def _check_mix(node: Nary, text: str | None, warnings: list[Diagnostic]) -> bool:
+    """Warn (and return True) if ``node`` mixes ``&`` and ``|`` unparenthesised."""
     # The parser puts an unparenthesised chain of the other operator only in
     # the first operand: `a | b & c` is Nary('&', (Nary('|', (a, b)), c)).
     first = node.args[0]
@@ -193,6 +200,8 @@ def _check_mix(node: Nary, text: str | None, warnings: list[Diagnostic]) -> None
                 text,
             )
         )
+        return True
+    return False
 
 
 def build_spec(

@@ -267,6 +267,8 @@ def _context(text: str, lark: Lark, upto: int) -> tuple[str | None, Token | None
             if tok.type in HEADERS:
                 section = HEADERS[tok.type]
                 depth = 0
+            elif tok.type == "SEMI":
+                section = None
             elif tok.type == "LPAR":
                 depth += 1
             elif tok.type == "RPAR":
