@@ -297,6 +297,11 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str, lark: Lark) -> SpecE
         if tok.type == "RPAR" and depth <= 0:
             found += " with no '(' open"
         message = f"expected {_expected_phrase(expected, section, found_header)}, found {found}"
+        if section in ("ENVINIT", "SYSINIT") and tok.type in ("ALWAYS", "SEP_ALWAYS"):
+            message = (
+                f"'[]' is not allowed in {section}: an initial condition is a plain formula "
+                "('[]' starts the conjuncts of TRANS and GOAL sections)"
+            )
         if found_header and last is not None:
             line, column = _end_of(last)
         elif tok.type == "$END":

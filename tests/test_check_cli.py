@@ -143,3 +143,15 @@ def test_cli_never_shows_a_traceback(text):
     assert r.exit_code in (0, 2)
     assert "Traceback" not in r.output
     assert r.exception is None or isinstance(r.exception, SystemExit)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.randoms(use_true_random=False), st.integers(1, 3))
+def test_cli_on_mutated_specs_never_shows_a_traceback(rnd, n):
+    text = list(SPEC)
+    for _ in range(n):
+        i = rnd.randrange(len(text))
+        text[i : i + rnd.randrange(3)] = rnd.choice(["", ";", "&", "[]", "'", "(", "x", "9", "\n"])
+    r = run(["check", "--echo", "-"], input="".join(text))
+    assert r.exit_code in (0, 2)
+    assert "Traceback" not in r.output

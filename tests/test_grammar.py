@@ -217,6 +217,18 @@ def test_warning_for_unparenthesised_mix():
     assert "'(a | b) & c'" in w.message and "((a | b) & c)" in w.message
 
 
+def test_one_warning_per_mixed_formula():
+    spec = parse_spec("SYS: a b c d;\nSYSINIT: a | b & c | d;")
+    (w,) = spec.warnings
+    assert "(((a | b) & c) | d)" in w.message
+
+
+def test_always_in_init_is_explained():
+    with pytest.raises(SpecError, match="not allowed in SYSINIT") as info:
+        parse_spec("SYS: a b;\nSYSINIT: a & [] b;")
+    assert (info.value.line, info.value.column) == (2, 12)
+
+
 def test_warning_for_constant_outside_domain():
     spec = parse_spec("SYS: y [0,5];\nSYSGOAL: []<> y = 7 | y = 5;")
     (w,) = spec.warnings

@@ -1,3 +1,3 @@
-# expect: 3:10: expected a formula or ';' to end the SYSINIT section, found
+# expect: 3:10: '[]' is not allowed in SYSINIT: an initial condition is a
 SYS: x;
 SYSINIT: [] x;
