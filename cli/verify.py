@@ -10,7 +10,7 @@ import click
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_spec
 from gr1patch.solver.formats import detect_format, read_strategy
-from gr1patch.solver.verify import verify as verify_strategy
+from gr1patch.solver.verify import mark_initial, verify as verify_strategy
 
 from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, init_option, read_input
 
@@ -35,6 +35,17 @@ def verify(spec_path: str, strategy_path: str, init, no_annotation: bool, as_jso
     objective on the automaton graph.  Exit 0 if all hold, 1 with a report
     of the violations otherwise, 2 on unreadable input.
     """
+    ok, output, note = _check(spec_path, strategy_path, init, not no_annotation, as_json, bdd)
+    if note is not None:
+        click.echo(f"note: {note}", err=True)
+    click.echo(output)
+    sys.exit(EXIT_OK if ok else EXIT_NEGATIVE)
+
+
+def _check(spec_path: str, strategy_path: str, init, annotation: bool, as_json: bool,
+           bdd: str | None) -> tuple[bool, str, str | None]:
+    """(ok, text to print, note) -- in its own frame so that no BDD outlives
+    the command in a traceback (CUDD complains when its manager goes first)."""
     spec_text, spec_name = read_input(spec_path)
     spec = parse_spec(spec_text, spec_name, init=init)
     text, name = read_input(strategy_path)
@@ -43,11 +54,24 @@ def verify(spec_path: str, strategy_path: str, init, no_annotation: bool, as_jso
     is_aut = bool(text.strip()) and detect_format(text) == "aut"
     strategy = read_strategy(text, name, spec if is_aut else None)
     game = compile_spec(spec, backend=bdd)
-    result = verify_strategy(game, strategy, init=init, annotation=not no_annotation)
+    note = None
+    if is_aut and _aut_version(text) == 0:
+        n = mark_initial(game, strategy)
+        note = (f"aut version 0 has no initial flags: {n} node(s) whose state satisfies "
+                "ENVINIT & SYSINIT taken as initial")
+    result = verify_strategy(game, strategy, init=init, annotation=annotation)
     if as_json:
-        click.echo(json.dumps(result.to_json(strategy), indent=2))
-    elif result.ok:
-        click.echo(result.summary())
-    else:
-        click.echo(result.report(strategy))
-    sys.exit(EXIT_OK if result.ok else EXIT_NEGATIVE)
+        data = result.to_json(strategy)
+        if note is not None:
+            data["note"] = note
+        return result.ok, json.dumps(data, indent=2), None
+    return result.ok, (result.summary() if result.ok else result.report(strategy)), note
+
+
+def _aut_version(text: str) -> int:
+    """1 if the first non-blank, non-comment line is a lone version number, else 0."""
+    for line in text.splitlines():
+        stripped = line.strip()
+        if stripped and not stripped.startswith("#"):
+            return 1 if len(stripped.split()) == 1 else 0
+    return 1

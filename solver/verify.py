@@ -66,6 +66,9 @@ KINDS = (
     "objective",
 )
 
+# Kinds whose violations name an edge (source, target).
+EDGE_KINDS = {"illegal-env", "illegal-sys", "annotation-mode", "annotation-progress", "annotation-advance"}
+
 DESCRIPTIONS = {
     "variables": "strategy variables differ from the specification's",
     "domain": "node state outside the variable domains",
@@ -141,7 +144,12 @@ class VerifyResult:
             lines.append(f"{kind}: {n} ({DESCRIPTIONS[kind]}{more})")
             for v in shown:
                 ids = [strategy.node_name(i) if strategy is not None else str(i) for i in v.nodes]
-                where = f"node {', '.join(ids)}: " if ids else ""
+                if kind in EDGE_KINDS and len(ids) == 2:
+                    where = f"edge {ids[0]} -> {ids[1]}: "
+                elif ids:
+                    where = ("node " if len(ids) == 1 else "nodes ") + ", ".join(ids) + ": "
+                else:
+                    where = ""
                 lines.append(f"  {where}{v.message}")
         return "\n".join(lines)
 
@@ -368,25 +376,24 @@ def verify(
                 if not (good[j] and in_range[j]):
                     continue
                 succ = nodes[j]
-                edge = f"edge {strategy.node_name(i)} -> {strategy.node_name(j)}"
                 states = [named(node.state), named(succ.state)]
                 if node.rgrad != 0:
                     if succ.mode != node.mode:
                         res.add("annotation-mode",
-                                f"{edge}: rgrad {node.rgrad} > 0 but mode {node.mode} -> {succ.mode}",
+                                f"rgrad {node.rgrad} > 0 but mode {node.mode} -> {succ.mode}",
                                 [i, j], states)
                         continue
                     blocked = any(not a and not b for a, b in zip(sat_env[i], sat_env[j]))
                     if not blocked and not node.rgrad > succ.rgrad:
                         res.add("annotation-progress",
-                                f"{edge}: rgrad {node.rgrad} -> {succ.rgrad} and no env goal "
+                                f"rgrad {node.rgrad} -> {succ.rgrad} and no env goal "
                                 "violated at both ends",
                                 [i, j], states)
                 else:
                     unmet = [r for r in _between(node.mode, succ.mode, n_goals) if not sat_sys[i][r]]
                     if unmet:
                         res.add("annotation-advance",
-                                f"{edge}: mode {node.mode} -> {succ.mode} skips sys goal(s) "
+                                f"mode {node.mode} -> {succ.mode} skips sys goal(s) "
                                 f"{', '.join(map(str, unmet))} that the state does not satisfy",
                                 [i, j], states)
 
@@ -431,3 +438,24 @@ def _report_missing_init(res, game, missing, care_vars, decode, var_names, messa
             total = int(round(game.bdd.count(missing, nvars=len(care_vars)))) if care_vars else 1
             res.counts["initial"] += max(0, total - MAX_PER_KIND)
             break
+
+
+def mark_initial(game: Any, strategy: Strategy) -> int:
+    """Flag as initial every node whose state satisfies ``ENVINIT & SYSINIT``.
+
+    For strategies that carry no initial flags (aut version 0).  (Under
+    ``ONE_SIDE_INIT`` one of the two is empty, so this is the other.)
+    Returns the number of nodes flagged.
+    """
+    cond = game.env_init & game.sys_init & game.care
+    names = len(game.variables)
+    count = 0
+    for node in strategy.nodes:
+        if len(node.state) != names or not all(
+            isinstance(x, int) and v.low <= x <= v.high for v, x in zip(game.variables, node.state)
+        ):
+            continue
+        if game.bdd.let(game.state_assignment(node.state), cond) == game.bdd.true:
+            node.initial = True
+            count += 1
+    return count
