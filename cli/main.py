@@ -53,3 +53,5 @@ cli.add_command(verify.verify)
 from . import synth  # noqa: E402
 cli.add_command(synth.realizable)
 cli.add_command(synth.synth)
+from . import patch  # noqa: E402
+cli.add_command(patch.patch)
