@@ -614,7 +614,8 @@ def _compact_ranks(nodes: list[Node]) -> None:
     """
     per_mode: dict[int, set[int]] = {}
     for n in nodes:
-        per_mode.setdefault(n.mode, set()).add(n.rgrad)
+        # 0 stays 0 (Definition 1, item 1), present or not.
+        per_mode.setdefault(n.mode, {0}).add(n.rgrad)
     dense = {m: {r: k for k, r in enumerate(sorted(rs))} for m, rs in per_mode.items()}
     for n in nodes:
         n.rgrad = dense[n.mode][n.rgrad]
