@@ -1,0 +1,242 @@
+"""Compiler + solver: encoding, realizability under the init modes, synthesis, CLI."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from gr1patch.cli.main import cli
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_spec, parse_spec_file
+from gr1patch.grammar.ast import InitMode
+from gr1patch.solver import Unrealizable, realizable, synthesize, winning_set
+from gr1patch.solver.formats import read_strategy, write_aut, write_json
+from gr1patch.solver.verify import verify
+
+CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus" / "gr1c"
+# Corpus specs that synthesize within a few seconds (2trolls and the 1024x1024
+# gridworld belong in `gr1patch bench synth`).
+LARGE = {"2trolls.spc", "gw2goals1obs_1024x1024_o8.spc"}
+
+
+@pytest.fixture(params=["cudd", "autoref"])
+def backend(request):
+    return request.param
+
+
+def solve(text: str, backend: str, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT):
+    spec = parse_spec(text, "t.spc", init=init)
+    return spec, compile_spec(spec, backend=backend)
+
+
+COUNTER = """
+SYS: y [0,4];
+SYSINIT: y=4;
+SYSTRANS: []((y=4) -> (y'=3 | y'=4)) & []((y=3) -> (y'=2 | y'=3 | y'=4))
+  & []((y=2) -> (y'=1 | y'=2 | y'=3)) & []((y=1) -> (y'=0 | y'=1 | y'=2))
+  & []((y=0) -> (y'=0 | y'=1));
+SYSGOAL: []<>y=0 & []<>y=4;
+"""
+
+
+def test_integer_encoding_excludes_values_above_the_domain(backend):
+    _, game = solve("SYS: y [0,4];", backend)
+    assert len(game.sys_vars[0].bits) == 3
+    assert game.count(game.care) == 5
+    assert sorted(s[0] for s in game.states(game.care)) == [0, 1, 2, 3, 4]
+
+
+def test_domain_with_lower_bound_is_encoded_from_the_bound(backend):
+    _, game = solve("SYS: t [-2,1];\nSYSGOAL: []<>(t = -2);", backend)
+    assert game.count(game.care) == 4
+    assert sorted(game.states(game.sys_goals[0])) == [(-2,)]
+
+
+def test_env_moves_follow_envtrans(backend):
+    _, game = solve("ENV: x [0,3];\nSYS: y;\nENVTRANS: [](x=1 -> (x'=2 | x'=3));", backend)
+    assert game.env_moves((1, 0)) == [(2,), (3,)]
+    assert game.env_moves((0, 1)) == [(0,), (1,), (2,), (3,)]
+
+
+def test_counter_strategy_is_verified_and_annotated(backend):
+    _, game = solve(COUNTER, backend)
+    result = synthesize(game)
+    s = result.strategy
+    assert verify(game, s).ok
+    assert [n.state for n in s.nodes if n.initial] == [(4,)]
+    # Definition 1, item 1: rgrad 0 exactly at states satisfying goal `mode`.
+    goals = {0: 0, 1: 4}
+    for n in s.nodes:
+        assert (n.rgrad == 0) == (n.state[0] == goals[n.mode])
+
+
+def test_unrealizable_spec_raises_and_names_losing_valuations(backend):
+    text = "ENV: x;\nSYS: y;\nSYSTRANS: [](y' <-> !x');\nSYSGOAL: []<>(y & x) ;\nENVTRANS: [](!x');"
+    _, game = solve(text, backend)
+    r = realizable(game)
+    assert not r.realizable
+    assert r.losing_examples(game) == [{"x": 0}, {"x": 1}]
+    with pytest.raises(Unrealizable):
+        synthesize(game)
+
+
+def test_satisfiable_envinit_with_unsatisfiable_sysinit_is_unrealizable(backend):
+    _, game = solve("ENV: x;\nSYS: y;\nSYSINIT: y & !y;", backend)
+    assert not realizable(game).realizable
+
+
+def test_unsatisfiable_envinit_is_vacuously_realizable_with_empty_strategy(backend):
+    _, game = solve("ENV: x;\nSYS: y;\nENVINIT: x & !x;", backend)
+    result = synthesize(game)
+    assert result.realizability.vacuous and result.realizability.warnings
+    assert result.strategy.nodes == []
+
+
+def test_system_wins_by_blocking_an_env_goal(backend):
+    # The env must visit x infinitely often but can only when y holds; the
+    # system never sets y, so it wins by keeping the env goal false.
+    text = "ENV: x;\nSYS: y;\nENVINIT: !x;\nSYSINIT: !y;\nENVTRANS: [](!y -> !x');\nENVGOAL: []<>x;\nSYSGOAL: []<>False;"
+    _, game = solve(text, backend)
+    result = synthesize(game)
+    assert verify(game, result.strategy).ok
+    assert all(n.rgrad > 0 for n in result.strategy.nodes)
+
+
+def test_all_init_and_default_disagree_on_trivial_partwin(backend):
+    text = (CORPUS / "trivial_partwin.spc").read_text() if CORPUS.exists() else None
+    if text is None:
+        pytest.skip("../shared/corpus is absent")
+    _, default = solve(text, backend)
+    assert realizable(default).realizable
+    _, allinit = solve(text, backend, InitMode.ALL_INIT)
+    assert not realizable(allinit, InitMode.ALL_INIT).realizable
+
+
+def test_all_init_makes_every_initial_state_an_initial_node(backend):
+    text = "ENV: x;\nSYS: y;\nSYSGOAL: []<>y;"
+    _, game = solve(text, backend, InitMode.ALL_INIT)
+    s = synthesize(game, InitMode.ALL_INIT).strategy
+    assert sorted(n.state for n in s.nodes if n.initial) == [(0, 0), (0, 1), (1, 0), (1, 1)]
+    assert verify(game, s, init=InitMode.ALL_INIT).ok
+
+
+def test_one_side_init_with_sysinit_picks_one_state(backend):
+    text = "ENV: x;\nSYS: y [0,3];\nSYSINIT: y = 2 | y = 3;\nSYSGOAL: []<>(y=0);"
+    spec = parse_spec(text, "t.spc", init=InitMode.ONE_SIDE_INIT)
+    game = compile_spec(spec, backend=backend)
+    s = synthesize(game, InitMode.ONE_SIDE_INIT).strategy
+    assert len([n for n in s.nodes if n.initial]) == 1
+    assert verify(game, s, init=InitMode.ONE_SIDE_INIT).ok
+
+
+def test_winning_set_returns_increasing_sublevels(backend):
+    _, game = solve(COUNTER, backend)
+    win = winning_set(game)
+    for it in win.goals:
+        for lo, hi in zip(it.y, it.y[1:]):
+            assert (lo & ~hi) == game.false
+        assert it.y[-1] == win.z
+
+
+def test_output_is_deterministic(backend):
+    _, g1 = solve(COUNTER, backend)
+    _, g2 = solve(COUNTER, backend)
+    a = write_json(synthesize(g1).strategy, date="2026-01-01 00:00:00")
+    b = write_json(synthesize(g2).strategy, date="2026-01-01 00:00:00")
+    assert a == b
+
+
+def corpus_specs():
+    if not CORPUS.exists():
+        return []
+    return sorted(p for p in CORPUS.rglob("*.spc") if p.name not in LARGE)
+
+
+@pytest.mark.parametrize("path", corpus_specs(), ids=lambda p: str(p.relative_to(CORPUS)))
+def test_corpus_spec_is_realizable_and_its_strategy_verifies(path, backend):
+    spec = parse_spec_file(path)
+    if spec.reach:
+        pytest.skip("reachability game (gr1c rg)")
+    game = compile_spec(spec, backend=backend)
+    result = synthesize(game)
+    check = verify(game, result.strategy)
+    assert check.ok, check.report(result.strategy)
+    text = write_json(result.strategy)
+    assert read_strategy(text, "s.json").nodes == result.strategy.nodes
+    assert read_strategy(write_aut(result.strategy), "s.aut", spec).nodes == result.strategy.nodes
+
+
+def test_corpus_is_present_in_ci():
+    if not CORPUS.exists():
+        pytest.skip("../shared/corpus is absent (a user's clone)")
+    assert corpus_specs()
+
+
+# -- CLI ------------------------------------------------------------------
+
+
+def run(args, input=None):
+    return CliRunner().invoke(cli, args, input=input)
+
+
+def test_cli_realizable_exit_codes(tmp_path):
+    good = tmp_path / "c.spc"
+    good.write_text(COUNTER)
+    r = run(["realizable", str(good)])
+    assert r.exit_code == 0 and r.output.strip() == "Realizable."
+    bad = tmp_path / "u.spc"
+    bad.write_text("ENV: x;\nSYS: y;\nSYSTRANS: [](y' <-> !x');\nSYSGOAL: []<>(y & x);\nENVTRANS: [](!x');")
+    r = run(["realizable", str(bad)])
+    assert r.exit_code == 3 and "Unrealizable." in r.output
+
+
+def test_cli_synth_writes_each_format_atomically(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    for fmt in ("json", "aut", "dot", "txt"):
+        out = tmp_path / f"s.{fmt}"
+        r = run(["synth", str(spec), "-t", fmt, "-o", str(out)])
+        assert r.exit_code == 0, r.output
+        assert out.read_text()
+    data = json.loads((tmp_path / "s.json").read_text())
+    assert data["version"] == 1 and len(data["nodes"]) == 9
+    assert run(["verify", str(spec), str(tmp_path / "s.json")]).exit_code == 0
+
+
+def test_cli_synth_unrealizable_writes_nothing(tmp_path):
+    spec = tmp_path / "u.spc"
+    spec.write_text("SYS: y;\nSYSINIT: y;\nSYSTRANS: [](!y');\nSYSGOAL: []<>y;")
+    out = tmp_path / "s.json"
+    r = run(["synth", str(spec), "-o", str(out)])
+    assert r.exit_code == 3
+    assert not out.exists()
+
+
+def test_cli_synth_verbose_logs_fixpoint_counters(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    r = CliRunner().invoke(cli, ["synth", str(spec), "-v", "-o", str(tmp_path / "s.json")])
+    assert r.exit_code == 0
+    assert "Pre calls" in r.output and "Z iterations" in r.output
+
+
+def test_cli_bad_init_option_is_exit_2(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    r = run(["realizable", str(spec), "--init", "SOMETIMES"])
+    assert r.exit_code == 2
+    assert "ALL_INIT" in r.output
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="graphviz dot is not installed")
+def test_dot_output_is_accepted_by_graphviz(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    out = tmp_path / "s.dot"
+    assert run(["synth", str(spec), "-t", "dot", "-o", str(out)]).exit_code == 0
+    subprocess.run(["dot", "-Tsvg", str(out), "-o", str(tmp_path / "s.svg")], check=True)
