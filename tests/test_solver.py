@@ -240,3 +240,13 @@ def test_dot_output_is_accepted_by_graphviz(tmp_path):
     out = tmp_path / "s.dot"
     assert run(["synth", str(spec), "-t", "dot", "-o", str(out)]).exit_code == 0
     subprocess.run(["dot", "-Tsvg", str(out), "-o", str(tmp_path / "s.svg")], check=True)
+
+
+def test_compile_text_caches_by_exact_text():
+    from gr1patch.compiler.cache import clear, compile_text
+
+    clear()
+    a = compile_text(COUNTER, "c.spc")
+    assert compile_text(COUNTER, "c.spc") is a
+    b = compile_text(COUNTER + "\n# edited\n", "c.spc")
+    assert b is not a and b[0] == a[0]
