@@ -37,10 +37,10 @@ def compile_text(
         return hit
     spec = parse_spec(text, file, init=init)
     game = compile_spec(spec, backend=backend, reorder=reorder)
-    _cache[key] = (spec, game)
+    entry = _cache[key] = (spec, game)
     while len(_cache) > CAPACITY:
         _cache.popitem(last=False)
-    return spec, game
+    return entry
 
 
 def clear() -> None:
