@@ -55,3 +55,5 @@ cli.add_command(synth.realizable)
 cli.add_command(synth.synth)
 from . import patch  # noqa: E402
 cli.add_command(patch.patch)
+from . import bench  # noqa: E402
+cli.add_command(bench.bench)

@@ -1,0 +1,429 @@
+"""The paper's random gridworld experiment (Section IV, Table I, Figure 2).
+
+Per trial (seed ``s``): a realizable gridworld (:func:`gridworld`, seed
+``s``), its nominal strategy (:func:`synthesize`), a new static obstacle on a
+visited cell (:func:`block`, seed ``s``, radius 1: the paper's 3x3 N), then
+two ways to a strategy for the changed spec, each timed in-process with
+``time.perf_counter`` (median of ``repeat`` runs):
+
+- **global**: ``parse_spec(changed) + compile_spec + synthesize``;
+- **patch**: ``parse_spec(original) + compile_spec + parse_edc + patch``
+  (``check=False``; the nominal strategy is the in-memory one);
+
+and the *warm* times, with the compiled games in memory: ``synthesize`` on
+the compiled changed game vs ``patch`` on the compiled original game.  Both
+results are verified against the compiled changed spec, outside the timed
+regions.
+
+Blocks are drawn, by default, only among cells whose blocking leaves the
+changed spec realizable (``blocks="realizable"``), so every trial is a
+meaningful patch; gr1c's failure counts in the paper include unrealizable
+changes.  With ``blocks="any"`` the first visited cell is blocked whatever
+it does, and unrealizable changes are failures.  Failures (no world, no
+blockable cell, no patch, a result that does not verify, any exception) are
+counted and listed with their seed, never dropped.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import statistics
+import time
+from dataclasses import asdict, dataclass, field, fields
+from typing import Callable, Iterable, Optional
+
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_edc, parse_spec
+from gr1patch.grammar.errors import InputError
+from gr1patch.specs.gridworld import block, gridworld, solver_realizable, world_spec
+
+from .patch import PatchError, patch
+from .synth import Unrealizable, synthesize
+from .verify import verify
+
+BLOCK_MODES = ("realizable", "any")
+#: Seed offset between redraws of a trial's world (far above any trial count).
+REDRAW_STRIDE = 1_000_003
+MAX_REDRAWS = 20
+
+
+@dataclass(frozen=True)
+class Config:
+    rows: int
+    cols: int
+    density: float
+
+    @property
+    def label(self) -> str:
+        return f"{self.rows}x{self.cols}:{self.density:g}"
+
+
+#: Table I of the paper: 4x20 at densities 0.1, 0.3, 0.5; 6x20 at 0.7.
+PAPER_CONFIGS = (Config(4, 20, 0.1), Config(4, 20, 0.3), Config(4, 20, 0.5), Config(6, 20, 0.7))
+
+
+def parse_config(text: str) -> Config:
+    """``RxC:D`` (e.g. ``4x20:0.3``) -> Config; ValueError naming the text."""
+    try:
+        dims, dens = text.strip().split(":")
+        r, c = dims.lower().split("x")
+        cfg = Config(int(r), int(c), float(dens))
+    except ValueError:
+        raise ValueError(f"configuration {text!r}: expected ROWSxCOLS:DENSITY, e.g. 4x20:0.3") from None
+    if cfg.rows < 1 or cfg.cols < 1 or not 0 <= cfg.density < 1:
+        raise ValueError(f"configuration {text!r}: rows and cols must be >= 1 and density in [0, 1)")
+    return cfg
+
+
+def parse_configs(text: str) -> tuple[Config, ...]:
+    """Comma-separated configurations; ``paper`` stands for the paper's four."""
+    out: list[Config] = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        out.extend(PAPER_CONFIGS if part == "paper" else [parse_config(part)])
+    if not out:
+        raise ValueError("no configuration given")
+    return tuple(out)
+
+
+@dataclass
+class Trial:
+    """One row of the CSV.  Times in seconds; ``failure`` empty when ok."""
+
+    config: str
+    rows: int
+    cols: int
+    density: float
+    trial: int
+    seed: int
+    block_row: Optional[int] = None
+    block_col: Optional[int] = None
+    nodes_nominal: Optional[int] = None
+    nodes_global: Optional[int] = None
+    nodes_patched: Optional[int] = None
+    global_cold: Optional[float] = None
+    patch_cold: Optional[float] = None
+    global_warm: Optional[float] = None
+    patch_warm: Optional[float] = None
+    ratio_cold: Optional[float] = None
+    ratio_warm: Optional[float] = None
+    global_parse: Optional[float] = None
+    global_compile: Optional[float] = None
+    global_synth: Optional[float] = None
+    patch_parse: Optional[float] = None
+    patch_compile: Optional[float] = None
+    patch_parse_edc: Optional[float] = None
+    patch_patch: Optional[float] = None
+    redraws: int = 0
+    world_seed: Optional[int] = None
+    grow_steps: Optional[int] = None
+    n_states_initial: Optional[int] = None
+    n_states_final: Optional[int] = None
+    failure: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return not self.failure
+
+
+CSV_FIELDS = [f.name for f in fields(Trial)]
+
+
+def _median_runs(fn: Callable[[], dict], repeat: int) -> dict:
+    """Run ``fn`` (returning phase times and a result) ``repeat`` times; the
+    run with the median total, plus per-phase medians."""
+    runs = [fn() for _ in range(max(1, repeat))]
+    runs.sort(key=lambda r: r["total"])
+    chosen = dict(runs[(len(runs) - 1) // 2])
+    for key in runs[0]:
+        if key != "result" and isinstance(runs[0][key], float):
+            chosen[key] = statistics.median(r[key] for r in runs)
+    return chosen
+
+
+def _cold_global(text: str) -> dict:
+    t0 = time.perf_counter()
+    spec = parse_spec(text, "<changed>")
+    t1 = time.perf_counter()
+    game = compile_spec(spec)
+    t2 = time.perf_counter()
+    res = synthesize(game)
+    t3 = time.perf_counter()
+    return {"parse": t1 - t0, "compile": t2 - t1, "synth": t3 - t2, "total": t3 - t0, "result": res.strategy}
+
+
+def _cold_patch(text: str, edc: str, strategy) -> dict:
+    t0 = time.perf_counter()
+    spec = parse_spec(text, "<nominal>")
+    t1 = time.perf_counter()
+    game = compile_spec(spec)
+    t2 = time.perf_counter()
+    changes = parse_edc(edc, spec, "<block.edc>")
+    t3 = time.perf_counter()
+    result, _, report = patch(game, strategy, changes, check=False)
+    t4 = time.perf_counter()
+    return {
+        "parse": t1 - t0, "compile": t2 - t1, "parse_edc": t3 - t2, "patch": t4 - t3, "total": t4 - t0,
+        "result": (result, report),
+    }
+
+
+def _timed(fn: Callable[[], object]) -> dict:
+    t0 = time.perf_counter()
+    out = fn()
+    return {"total": time.perf_counter() - t0, "result": out}
+
+
+def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str = "realizable",
+              radius: int = 1, max_redraws: int = MAX_REDRAWS) -> Trial:
+    """One trial; never raises for a failed trial (``Trial.failure`` says why).
+
+    A world whose strategy visits no blockable cell (with ``blocks=
+    "realizable"``: none whose blocking keeps the spec realizable) is
+    redrawn with seed ``seed + a * REDRAW_STRIDE`` (a = 1, 2, ...), at most
+    ``max_redraws`` times; ``Trial.redraws`` counts them and the report
+    states the total.  Running out of redraws is a failure.
+    """
+    t = Trial(cfg.label, cfg.rows, cfg.cols, cfg.density, trial, seed)
+    stage = "generating the world"
+    try:
+        for attempt in range(max_redraws + 1):
+            world_seed = seed + attempt * REDRAW_STRIDE
+            stage = "generating the world"
+            world = gridworld(cfg.rows, cfg.cols, cfg.density, world_seed, is_realizable=solver_realizable)
+            text = world_spec(world)
+            stage = "synthesizing the nominal strategy"
+            spec = parse_spec(text, "<nominal>")
+            game = compile_spec(spec)
+            nominal = synthesize(game).strategy
+            stage = "blocking a visited cell"
+            try:
+                b = block(world, nominal, world_seed, radius=radius, spec_text=text,
+                          is_realizable=solver_realizable if blocks == "realizable" else None)
+                break
+            except InputError:
+                if attempt == max_redraws:
+                    raise
+                t.redraws += 1
+        t.world_seed = world_seed
+        t.nodes_nominal = len(nominal.nodes)
+        t.block_row, t.block_col = b.cell
+
+        stage = "global resynthesis"
+        g = _median_runs(lambda: _cold_global(b.changed_spec_text), repeat)
+        t.global_cold, t.global_parse, t.global_compile, t.global_synth = (
+            g["total"], g["parse"], g["compile"], g["synth"])
+        global_strategy = g["result"]
+        stage = "patch"
+        p = _median_runs(lambda: _cold_patch(text, b.edc_text, nominal), repeat)
+        t.patch_cold, t.patch_parse, t.patch_compile, t.patch_parse_edc, t.patch_patch = (
+            p["total"], p["parse"], p["compile"], p["parse_edc"], p["patch"])
+        patched, report = p["result"]
+        t.grow_steps = report.grow_steps
+        t.n_states_initial, t.n_states_final = report.n_states_initial, report.n_states_final
+        t.nodes_global, t.nodes_patched = len(global_strategy.nodes), len(patched.nodes)
+
+        stage = "warm runs"
+        changed_game = compile_spec(parse_spec(b.changed_spec_text, "<changed>"))
+        changes = parse_edc(b.edc_text, spec, "<block.edc>")
+        t.global_warm = _median_runs(lambda: _timed(lambda: synthesize(changed_game)), repeat)["total"]
+        t.patch_warm = _median_runs(
+            lambda: _timed(lambda: patch(game, nominal, changes, check=False)), repeat)["total"]
+        t.ratio_cold = t.patch_cold / t.global_cold
+        t.ratio_warm = t.patch_warm / t.global_warm
+
+        stage = "verification"
+        problems = []
+        if not verify(changed_game, global_strategy).ok:
+            problems.append("the globally resynthesized strategy does not verify")
+        if not verify(changed_game, patched).ok:
+            problems.append("the patched strategy does not verify against the changed spec")
+        t.failure = "; ".join(problems)
+    except Unrealizable:
+        t.failure = f"{stage}: the changed spec is unrealizable"
+    except PatchError as e:
+        t.failure = f"no patch: {e}"
+    except Exception as e:  # a failed trial is data, not a crash
+        t.failure = f"{stage}: {type(e).__name__}: {e}"
+    return t
+
+
+def run(configs: Iterable[Config], trials: int, seed: int = 0, repeat: int = 1, blocks: str = "realizable",
+        progress: Optional[Callable[[int, int, Trial], None]] = None) -> list[Trial]:
+    """All trials; trial k of every configuration uses seed ``seed + k``."""
+    configs = list(configs)
+    total = len(configs) * trials
+    out: list[Trial] = []
+    for cfg in configs:
+        for k in range(trials):
+            out.append(run_trial(cfg, k, seed + k, repeat, blocks))
+            if progress is not None:
+                progress(len(out), total, out[-1])
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Summary
+
+
+@dataclass
+class Summary:
+    config: str
+    density: float
+    trials: int
+    ok: int
+    cold: tuple[float, float, float, float]  # min, mean, max, std dev
+    warm: tuple[float, float, float, float]
+    mean_times: dict[str, float] = field(default_factory=dict)
+    mean_phases: dict[str, float] = field(default_factory=dict)
+    grew: int = 0
+    failures: int = 0
+    redraws: int = 0
+
+
+def _stats(xs: list[float]) -> tuple[float, float, float, float]:
+    if not xs:
+        return (math.nan,) * 4
+    sd = statistics.stdev(xs) if len(xs) > 1 else 0.0
+    return min(xs), statistics.fmean(xs), max(xs), sd
+
+
+def _mean(xs) -> float:
+    xs = [x for x in xs if x is not None]
+    return statistics.fmean(xs) if xs else math.nan
+
+
+def summarize(results: list[Trial]) -> list[Summary]:
+    by: dict[str, list[Trial]] = {}
+    for t in results:
+        by.setdefault(t.config, []).append(t)
+    out = []
+    for label, ts in by.items():
+        ok = [t for t in ts if t.ok]
+        out.append(Summary(
+            config=label, density=ts[0].density, trials=len(ts), ok=len(ok),
+            cold=_stats([t.ratio_cold for t in ok]), warm=_stats([t.ratio_warm for t in ok]),
+            mean_times={k: _mean(getattr(t, k) for t in ok)
+                        for k in ("global_cold", "patch_cold", "global_warm", "patch_warm")},
+            mean_phases={k: _mean(getattr(t, k) for t in ok)
+                         for k in ("patch_parse", "patch_compile", "patch_parse_edc", "patch_patch",
+                                   "global_parse", "global_compile", "global_synth")},
+            grew=sum(1 for t in ok if t.grow_steps),
+            failures=len(ts) - len(ok),
+            redraws=sum(t.redraws for t in ts),
+        ))
+    return out
+
+
+def _fmt_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h) for i, h in enumerate(header)]
+    line = lambda cells: "  ".join(c.rjust(w) if i else c.ljust(w) for i, (c, w) in enumerate(zip(cells, widths)))  # noqa: E731
+    return [line(header), line(["-" * w for w in widths])] + [line(r) for r in rows]
+
+
+def _r(x: float) -> str:
+    return "-" if math.isnan(x) else f"{x:.3f}"
+
+
+def _ms(x: float) -> str:
+    return "-" if math.isnan(x) else f"{1000 * x:.1f}"
+
+
+def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizable") -> str:
+    """Table I (cold and warm ratio patch/global), mean times, cold patch
+    phases, growth of N, and the list of failures."""
+    sums = summarize(results)
+    ratio_cols = ["min", "mean", "max", "std dev"]
+    out = [
+        "Table I: ratio of patch time to global resynthesis time (cold: parse + compile included)",
+        "",
+    ]
+    out += _fmt_table(
+        ["config", "density", "N", "ok"] + ratio_cols + ["grew N", "failures", "redrawn"],
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cold]
+         + [str(s.grew), str(s.failures), str(s.redraws)] for s in sums],
+    )
+    out += ["", "Warm ratio (compiled games in memory: patch alone / synthesize alone)", ""]
+    out += _fmt_table(
+        ["config", "density", "N", "ok"] + ratio_cols,
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm] for s in sums],
+    )
+    out += ["", "Mean absolute times (ms)", ""]
+    out += _fmt_table(
+        ["config", "global cold", "patch cold", "global warm", "patch warm"],
+        [[s.config] + [_ms(s.mean_times[k]) for k in ("global_cold", "patch_cold", "global_warm", "patch_warm")]
+         for s in sums],
+    )
+    out += ["", "Where the cold time goes (mean ms)", ""]
+    out += _fmt_table(
+        ["config", "patch: parse", "compile", "parse edc", "patch", "global: parse", "compile", "synth"],
+        [[s.config] + [_ms(s.mean_phases[k]) for k in ("patch_parse", "patch_compile", "patch_parse_edc",
+                                                       "patch_patch", "global_parse", "global_compile",
+                                                       "global_synth")] for s in sums],
+    )
+    out.append("")
+    if blocks == "realizable":
+        out.append("Blocks: only cells whose blocking keeps the changed spec realizable are drawn "
+                   "(gr1c's failure counts in the paper include unrealizable changes).")
+    else:
+        out.append("Blocks: any visited cell (unrealizable changes count as failures, as in the paper).")
+    redrawn = sum(t.redraws for t in results)
+    out.append(f"Redrawn worlds: {redrawn} (the strategy visited no blockable cell; the trial's world was "
+               f"drawn again with seed + a*{REDRAW_STRIDE}; column 'redrawn', CSV 'world_seed').")
+    out.append(f"Times: time.perf_counter, in-process, median of {repeat} run(s) per trial; "
+               "both results verified against the changed spec (not timed).")
+    failed = [t for t in results if not t.ok]
+    out.append(f"Failures: {len(failed)} of {len(results)} trials" + (":" if failed else "."))
+    for t in failed:
+        out.append(f"  {t.config} trial {t.trial} (seed {t.seed}): {t.failure}")
+    return "\n".join(out) + "\n"
+
+
+def write_csv(results: list[Trial], path_or_file) -> None:
+    """One row per trial, the columns of :class:`Trial`."""
+    def rows(f):
+        w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
+        w.writeheader()
+        for t in results:
+            w.writerow({k: ("" if v is None else v) for k, v in asdict(t).items()})
+
+    if hasattr(path_or_file, "write"):
+        rows(path_or_file)
+    else:
+        with open(path_or_file, "w", newline="", encoding="utf-8") as f:
+            rows(f)
+
+
+def plot(results: list[Trial], path: str) -> None:
+    """Figure 2: global vs patch time per trial (cold), log-log, unity line
+    dashed.  Raises ImportError without matplotlib."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    ok = [t for t in results if t.ok]
+    markers = "os^Dv<>p"
+    for i, label in enumerate(dict.fromkeys(t.config for t in ok)):
+        ts = [t for t in ok if t.config == label]
+        ax.scatter([t.global_cold for t in ts], [t.patch_cold for t in ts], marker=markers[i % len(markers)],
+                   s=18, label=f"{label} (density {ts[0].density:g})", alpha=0.8)
+    if ok:
+        lo = min(min(t.global_cold, t.patch_cold) for t in ok) / 2
+        hi = max(max(t.global_cold, t.patch_cold) for t in ok) * 2
+        ax.plot([lo, hi], [lo, hi], "k--", linewidth=1, label="unity")
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(lo, hi)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("global resynthesis time (s)")
+    ax.set_ylabel("patch time (s)")
+    ax.set_title("Patch vs global resynthesis, cold (parse + compile incl.)", fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)

@@ -1,0 +1,83 @@
+"""Tests of ``gr1patch bench table1`` (the paper's Table I / Figure 2); no timing assertions."""
+
+from __future__ import annotations
+
+import csv
+import sys
+
+import pytest
+from click.testing import CliRunner
+
+from gr1patch.cli.main import cli
+from gr1patch.solver import bench_table1 as t1
+
+
+def invoke(*args):
+    return CliRunner().invoke(cli, ["bench", "table1", *args])
+
+
+def test_table1_end_to_end_with_csv(tmp_path):
+    out = tmp_path / "t1.csv"
+    res = invoke("--trials", "2", "--configs", "4x20:0.3", "--csv", str(out))
+    assert res.exit_code == 0, res.output
+    text = res.output
+    for col in ("config", "density", "N", "min", "mean", "max", "std dev", "grew N", "failures"):
+        assert col in text
+    assert "Table I" in text and "Warm ratio" in text and "Mean absolute times" in text
+    assert "Where the cold time goes" in text
+    assert "4x20:0.3" in text
+    assert "Failures:" in text
+    rows = list(csv.DictReader(out.open(encoding="utf-8")))
+    assert len(rows) == 2
+    assert set(t1.CSV_FIELDS) <= set(rows[0])
+    for r in rows:
+        assert r["config"] == "4x20:0.3"
+        if not r["failure"]:
+            for k in ("global_cold", "patch_cold", "global_warm", "patch_warm", "ratio_cold"):
+                assert float(r[k]) > 0
+
+
+def test_trials_are_deterministic_apart_from_times():
+    cfg = t1.parse_config("4x20:0.3")
+    a, b = t1.run_trial(cfg, 0, 5), t1.run_trial(cfg, 0, 5)
+    for k in ("block_row", "block_col", "world_seed", "nodes_nominal", "nodes_patched", "grow_steps", "failure"):
+        assert getattr(a, k) == getattr(b, k)
+
+
+def test_failures_are_listed_not_dropped():
+    ok = t1.Trial("4x20:0.3", 4, 20, 0.3, 0, 0, global_cold=1.0, patch_cold=0.5, global_warm=1.0,
+                  patch_warm=0.1, ratio_cold=0.5, ratio_warm=0.1, grow_steps=1)
+    bad = t1.Trial("4x20:0.3", 4, 20, 0.3, 1, 1, failure="no patch: lost")
+    report = t1.format_report([ok, bad])
+    assert "Failures: 1 of 2 trials:" in report
+    assert "trial 1 (seed 1): no patch: lost" in report
+    s = t1.summarize([ok, bad])[0]
+    assert (s.trials, s.ok, s.failures, s.grew) == (2, 1, 1, 1)
+
+
+def test_parse_configs():
+    assert t1.parse_configs("paper") == t1.PAPER_CONFIGS
+    assert t1.parse_configs("4x20:0.3, 6x20:0.7") == (t1.Config(4, 20, 0.3), t1.Config(6, 20, 0.7))
+    with pytest.raises(ValueError, match="ROWSxCOLS:DENSITY"):
+        t1.parse_config("4-20")
+
+
+def test_bad_configs_is_a_usage_error():
+    res = invoke("--trials", "1", "--configs", "nonsense")
+    assert res.exit_code == 2
+    assert "ROWSxCOLS:DENSITY" in res.output
+
+
+def test_plot_without_matplotlib_exits_2(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    res = invoke("--trials", "1", "--configs", "4x20:0.3", "--plot", str(tmp_path / "f.png"))
+    assert res.exit_code == 2
+    assert "pip install 'gr1patch[bench]'" in res.output
+
+
+def test_plot_writes_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    fig = tmp_path / "fig2.png"
+    res = invoke("--trials", "1", "--configs", "4x20:0.3", "--plot", str(fig))
+    assert res.exit_code == 0, res.output
+    assert fig.stat().st_size > 0
