@@ -55,6 +55,7 @@ from gr1patch.grammar.ast import EdgeChanges, InitMode
 from .automaton import Node, Strategy
 from .changes import apply_changes, neighbourhood_bdd
 from .fixpoint import GoalIterates, Stats, env_goals_or_true, pre
+from .realizability import realizable
 from .synth import Ranking, _least, next_mode, ranking
 from .verify import verify
 
@@ -295,6 +296,7 @@ def patch(
 
     if not affected and not dropped:
         report.unchanged = True
+        report.n_states_final = report.n_states_initial
         report.nodes_after = len(strategy.nodes)
         report.timings["total"] = time.perf_counter() - t_start
         return strategy, changed, report
@@ -317,10 +319,14 @@ def patch(
             raise PatchError(f"{failure}; N not grown further (--max-grow {max_grow})")
         bigger = _grow(changed, region)
         if bigger == region:
-            raise PatchError(
-                f"{failure}, and N cannot grow further ({game.count(region)} states): "
-                "the changed game has no local patch (is it realizable?)"
-            )
+            # Say why: a global realizability check of phi' (only on this
+            # failure path) tells an unrealizable changed game apart from a
+            # local problem lost at maximal N.
+            if not realizable(changed, init).realizable:
+                why = "the changed game is unrealizable (the system has no winning strategy for it)"
+            else:
+                why = "the changed game is realizable, but the local problem is lost at maximal N"
+            raise PatchError(f"{failure}, and N cannot grow further ({game.count(region)} states): {why}")
         region = bigger
         steps += 1
     report.grow_steps = steps

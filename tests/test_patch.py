@@ -1,0 +1,326 @@
+"""Patching (solver/patch.py) through the API: corpus examples, random
+paper-style gridworlds (initial cell or goal inside N, N that must grow), a
+chain of successive blocks through PatchSession, env-edge changes, and
+failures (unrealizable changed game, --max-grow)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_edc, parse_spec
+from gr1patch.solver.formats import read_strategy, write_json
+from gr1patch.solver.patch import PatchError, PatchSession, patch
+from gr1patch.solver.synth import synthesize
+from gr1patch.solver.verify import verify
+from gr1patch.specs import gridworld as gw
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
+CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus" / "gr1c" / "patching"
+CORPUS_PAIRS = sorted(p.with_suffix("") for p in CORPUS.glob("*.edc")) if CORPUS.is_dir() else []
+
+
+def load(text: str, name: str = "<test>"):
+    spec = parse_spec(text, name)
+    return spec, compile_spec(spec)
+
+
+def check_patched(changed, result, changes, sys_offset: int):
+    """The result verifies against phi' (annotation included) and never
+    enters a state forbidden by a blocksys command of ``changes``."""
+    v = verify(changed, result)
+    assert v.ok, v.report(result)
+    for c in changes.changes:
+        if c.command == "blocksys":
+            bad = [n for n in result.nodes if n.state[sys_offset:] == c.target]
+            assert not bad, f"patched strategy enters the blocked SYS state {c.target}"
+
+
+# ---------------------------------------------------------------- corpus
+
+
+def corpus_cases():
+    cases = [pytest.param(EXAMPLES / "gridworld.spc", EXAMPLES / "gridworld-block.edc", id="bundled-gridworld")]
+    for stem in CORPUS_PAIRS:
+        cases.append(pytest.param(stem.with_suffix(".spc"), stem.with_suffix(".edc"), id=stem.name))
+    return cases
+
+
+def test_corpus_is_there():
+    if not CORPUS_PAIRS:
+        pytest.skip(f"gr1c corpus not found at {CORPUS}")
+    assert len(CORPUS_PAIRS) >= 2
+
+
+@pytest.mark.parametrize("spec_path, edc_path", corpus_cases())
+def test_corpus_example_patches(spec_path, edc_path):
+    spec, game = load(spec_path.read_text(), str(spec_path))
+    strategy = synthesize(game).strategy
+    changes = parse_edc(edc_path.read_text(), spec, str(edc_path))
+    assert any(c.command == "blocksys" for c in changes.changes)
+    result, changed, report = patch(game, strategy, changes)
+    assert not report.unchanged
+    check_patched(changed, result, changes, len(game.env_vars))
+    # The blocked cell was visited before (otherwise nothing is tested).
+    blocked = {c.target for c in changes.changes if c.command == "blocksys"}
+    assert any(n.state[len(game.env_vars):] in blocked for n in strategy.nodes)
+
+
+def test_bundled_example_needs_growth_and_max_grow_zero_fails():
+    spec_path, edc_path = EXAMPLES / "gridworld.spc", EXAMPLES / "gridworld-block.edc"
+    spec, game = load(spec_path.read_text(), str(spec_path))
+    strategy = synthesize(game).strategy
+    changes = parse_edc(edc_path.read_text(), spec, str(edc_path))
+    _, _, report = patch(game, strategy, changes)
+    assert report.grow_steps > 0
+    assert report.n_states_final > report.n_states_initial
+    with pytest.raises(PatchError, match=r"goal mode \d+.*max-grow 0"):
+        patch(game, strategy, changes, max_grow=0)
+    # Enough growth steps succeed.
+    patch(game, strategy, changes, max_grow=report.grow_steps)
+
+
+# ------------------------------------------------- random paper-style gridworlds
+
+# (rows, density, seed): worlds whose strategy visits a cell that can be
+# blocked keeping the spec realizable.  The set covers the initial cell in
+# N, a goal in N, and N that must grow (asserted below, not assumed).
+TRIALS = [
+    (4, 0.1, 0), (4, 0.1, 1), (4, 0.1, 2), (4, 0.3, 0), (4, 0.3, 1), (4, 0.3, 3),
+    (4, 0.5, 1), (4, 0.7, 8), (6, 0.1, 0), (6, 0.1, 2), (6, 0.3, 2), (6, 0.3, 3),
+    (6, 0.5, 0), (6, 0.5, 1), (6, 0.5, 2), (6, 0.7, 0),
+]  # fmt: skip
+
+_results: dict[tuple, dict] = {}
+
+
+def run_trial(rows, density, seed) -> dict:
+    key = (rows, density, seed)
+    if key in _results:
+        return _results[key]
+    world = gw.gridworld(rows, 20, density, seed)
+    text = gw.world_spec(world)
+    spec, game = load(text)
+    strategy = synthesize(game).strategy
+    b = gw.block(world, strategy, seed, spec_text=text, is_realizable=gw.solver_realizable)
+    changes = parse_edc(b.edc_text, spec, "<block>")
+    cells_in_n = {(s[2], s[3]) for s in changes.neighbourhood}
+    result, changed, report = patch(game, strategy, changes)
+    v = verify(changed, result)
+    # The changed spec text compiles to the same game: verify against it too.
+    _, game2 = load(b.changed_spec_text)
+    v2 = verify(game2, read_strategy(write_json(result), "<patched>", parse_spec(b.changed_spec_text, "<c>")))
+    out = dict(
+        cell=b.cell,
+        init_in_n=world.init in cells_in_n,
+        goal_in_n=any(g in cells_in_n for g in world.goals),
+        grow=report.grow_steps,
+        ok=v.ok,
+        ok_text=v2.ok,
+        report=v.report(result),
+        visits=[n.state for n in result.nodes if (n.state[2], n.state[3]) == b.cell],
+        visited_before=any((n.state[2], n.state[3]) == b.cell for n in strategy.nodes),
+    )
+    _results[key] = out
+    return out
+
+
+@pytest.mark.parametrize("rows, density, seed", TRIALS)
+def test_gridworld_block_patch(rows, density, seed):
+    r = run_trial(rows, density, seed)
+    assert r["visited_before"]
+    assert r["ok"], r["report"]
+    assert r["ok_text"]
+    assert not r["visits"], f"patched strategy enters the blocked cell {r['cell']}"
+
+
+def test_gridworld_trials_cover_the_hard_cases():
+    results = [run_trial(*t) for t in TRIALS]
+    assert any(r["init_in_n"] for r in results), "no trial has the initial cell in N"
+    assert any(r["goal_in_n"] for r in results), "no trial has a goal cell in N"
+    assert any(r["init_in_n"] and r["goal_in_n"] for r in results)
+    assert any(r["grow"] > 0 for r in results), "no trial needs N to grow"
+    assert any(r["grow"] > 0 and r["goal_in_n"] for r in results)
+
+
+# ------------------------------------------------------------ chain of blocks
+
+CHAIN = (4, 0.1, 3)  # a world with room for 20 successive blocks
+CHAIN_LENGTH = 20
+
+
+def test_chain_of_blocks_through_session():
+    rows, density, seed = CHAIN
+    world = gw.gridworld(rows, 20, density, seed)
+    text = gw.world_spec(world)
+    spec, game = load(text)
+    session = PatchSession(game, synthesize(game).strategy)
+    grown = 0
+    for k in range(CHAIN_LENGTH):
+        b = gw.block(world, session.strategy, 100 + k, spec_text=text, is_realizable=gw.solver_realizable)
+        changes = parse_edc(b.edc_text, spec, f"<block {k}>")
+        report = session.apply(changes)
+        grown += report.grow_steps > 0
+        v = verify(session.game, session.strategy)
+        assert v.ok, f"block {k} at {b.cell}:\n" + v.report(session.strategy)
+        blocked = set(b.world.robot_blocked)
+        assert not [n for n in session.strategy.nodes if (n.state[2], n.state[3]) in blocked]
+        # The session's game is the changed spec's game.
+        world, text = b.world, b.changed_spec_text
+    assert len(session.reports) == CHAIN_LENGTH
+    assert grown > 0
+    _, final = load(text)
+    assert verify(final, session.strategy).ok
+
+
+def test_session_unchanged_on_failure():
+    spec, game = load(CORRIDOR)
+    session = PatchSession(game, synthesize(game).strategy)
+    before = session.strategy
+    with pytest.raises(PatchError):
+        session.apply(parse_edc("1\n2\n3\nblocksys 2\n", spec))
+    assert session.strategy is before and session.game is game and not session.reports
+
+
+# ------------------------------------------------------------ env-edge changes
+
+# e can never become true; x must visit 3.  0 -> 1 -> 3 is the short way,
+# 0 -> 4 -> 5 -> 3 the long one; when e' holds the system may not enter 3.
+ENV_RELAX = """\
+ENV: e;
+SYS: x [0,7];
+ENVINIT: !e;
+ENVTRANS: [](!e');
+ENVGOAL: ;
+SYSINIT: x = 0;
+SYSTRANS: [](x = 0 -> (x' = 1 | x' = 4))
+& [](x = 1 -> (x' = 3 | x' = 0))
+& [](x = 4 -> x' = 5)
+& [](x = 5 -> x' = 3)
+& [](x = 3 -> x' = 0)
+& [](!(x' = 2) & !(x' = 6) & !(x' = 7))
+& [](e' -> !(x' = 3));
+SYSGOAL: []<> x = 3;
+"""
+
+# e toggles freely (but is false infinitely often); x walks 0..3, not into 3 when e'.
+TOGGLE = """\
+ENV: e;
+SYS: x [0,3];
+ENVINIT: !e;
+ENVTRANS: ;
+ENVGOAL: []<> !e;
+SYSINIT: x = 0;
+SYSTRANS: [](x = 0 -> (x' = 0 | x' = 1))
+& [](x = 1 -> (x' = 0 | x' = 1 | x' = 2))
+& [](x = 2 -> (x' = 1 | x' = 2 | x' = 3))
+& [](x = 3 -> (x' = 2 | x' = 3 | x' = 0))
+& [](e' -> !(x' = 3));
+SYSGOAL: []<> x = 3 & []<> x = 0;
+"""
+
+CORRIDOR = """\
+SYS: x [0,4];
+SYSINIT: x = 0;
+SYSTRANS: [](x = 0 -> (x' = 0 | x' = 1))
+& [](x = 1 -> (x' = 0 | x' = 1 | x' = 2))
+& [](x = 2 -> (x' = 1 | x' = 2 | x' = 3))
+& [](x = 3 -> (x' = 2 | x' = 3 | x' = 4))
+& [](x = 4 -> (x' = 3 | x' = 4));
+SYSGOAL: []<> x = 0 & []<> x = 4;
+"""
+
+
+def patched(text: str, edc: str, **kw):
+    spec, game = load(text)
+    strategy = synthesize(game).strategy
+    changes = parse_edc(edc, spec, "<edc>")
+    result, changed, report = patch(game, strategy, changes, **kw)
+    v = verify(changed, result)
+    assert v.ok, v.report(result)
+    return strategy, result, report
+
+
+def test_env_relax_cond2_needs_growth():
+    # The strategy goes 0 -> 1 -> 3; now the env may set e at (e=0, x=1),
+    # which forbids 3 and forces 0: the patch must take the long way.
+    strategy, result, report = patched(ENV_RELAX, "0 1\n0 0\n0 3\nrelax 0 1 1\n")
+    assert any(n.state == (0, 1) for n in strategy.nodes)
+    assert report.affected_cond2 >= 1 and report.affected_cond1 == 0
+    assert report.grow_steps > 0
+    assert not any(n.state[1] == 1 for n in result.nodes)  # x = 1 is now a trap
+    assert any(n.state[1] == 4 for n in result.nodes)
+
+
+def test_env_relax_at_goal_node_is_repaired():
+    # Cond2 at the goal node (x = 3): excluded from U_i by eq. (6), repaired anyway.
+    strategy, result, report = patched(ENV_RELAX, "0 3\n0 0\nrelax 0 3 1\n")
+    assert report.affected_cond2 == 1 and report.affected_goal_nodes == 1
+    goal = [n for n in result.nodes if n.state == (0, 3)]
+    assert goal and len(goal[0].trans) == 2  # an answer to e' = 0 and to e' = 1
+
+
+def test_env_restrict_drops_edges():
+    strategy, result, report = patched(TOGGLE, "0 1\n0 2\nrestrict 0 1 1\n")
+    assert report.affected_cond1 == report.affected_cond2 == 0
+    node = next(n for n in result.nodes if n.state == (0, 1))
+    assert all(result.nodes[j].state[0] == 0 for j in node.trans)
+
+
+def test_blockenv_prunes_unreachable_nodes():
+    strategy, result, report = patched(TOGGLE, "0 0\nblockenv 1\n")
+    assert not any(n.state[0] == 1 for n in result.nodes)
+    assert len(result.nodes) < len(strategy.nodes)
+    assert report.nodes_removed > 0
+
+
+def test_sys_restrict_at_goal_node():
+    # The goal node x = 3 may no longer move to 0: repaired via mode 1.
+    strategy, result, report = patched(TOGGLE, "0 3\n0 0\nrestrict 0 3 0 0\nrestrict 0 3 1 0\n")
+    assert report.affected_goal_nodes == 1
+    assert not any(
+        n.state[1] == 3 and result.nodes[j].state[1] == 0 for n in result.nodes for j in n.trans
+    )
+
+
+def test_sys_relax_leaves_strategy_unchanged():
+    spec, game = load(TOGGLE)
+    strategy = synthesize(game).strategy
+    changes = parse_edc("0 0\n0 1\nrelax 0 0 0 2\n", spec)
+    result, changed, report = patch(game, strategy, changes)
+    assert report.unchanged
+    assert result is strategy
+    assert report.affected_cond1 == report.affected_cond2 == 0
+    assert verify(changed, result).ok
+
+
+# ------------------------------------------------------------ failures
+
+
+def test_unrealizable_changed_game_names_mode_and_reason():
+    spec, game = load(CORRIDOR)
+    strategy = synthesize(game).strategy
+    with pytest.raises(PatchError, match=r"goal mode \d+.*unrealizable"):
+        patch(game, strategy, parse_edc("1\n2\n3\nblocksys 2\n", spec))
+
+
+# ------------------------------------------------------------ patch again
+
+
+def test_output_patched_again_via_json():
+    spec_path, edc_path = EXAMPLES / "gridworld.spc", EXAMPLES / "gridworld-block.edc"
+    text = spec_path.read_text()
+    spec, game = load(text, str(spec_path))
+    result, changed, _ = patch(game, synthesize(game).strategy, parse_edc(edc_path.read_text(), spec))
+    blocked_text = (EXAMPLES / "gridworld-blocked.spc").read_text()
+    bspec, bgame = load(blocked_text)
+    again = read_strategy(write_json(result), "<patched>", bspec)
+    assert verify(bgame, again, annotation=True).ok
+    world = gw.parse_world(blocked_text)
+    b = gw.block(world, again, 1, spec_text=blocked_text, is_realizable=gw.solver_realizable)
+    result2, changed2, _ = patch(bgame, again, parse_edc(b.edc_text, bspec))
+    check_patched(changed2, result2, parse_edc(b.edc_text, bspec), 2)
+    _, game3 = load(b.changed_spec_text)
+    assert verify(game3, result2).ok
