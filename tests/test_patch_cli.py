@@ -1,0 +1,288 @@
+"""``gr1patch patch``: output verified and re-patchable, a chain of 20 blocks
+through the CLI, env-edge changes from files, bad inputs (exit 2 / 1,
+message, nothing written), unrealizable changed game, --max-grow, --report."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from gr1patch.cli.main import cli
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_spec
+from gr1patch.solver.formats import read_strategy, write_json
+from gr1patch.solver.verify import verify
+from gr1patch.specs import gridworld as gw
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
+SPEC = EXAMPLES / "gridworld.spc"
+BLOCKED = EXAMPLES / "gridworld-blocked.spc"
+EDC = EXAMPLES / "gridworld-block.edc"
+
+
+def run(args):
+    return CliRunner().invoke(cli, [str(a) for a in args])
+
+
+def synth(spec: Path, out: Path) -> Path:
+    r = run(["synth", spec, "-o", out])
+    assert r.exit_code == 0, r.output
+    return out
+
+
+@pytest.fixture(scope="module")
+def nominal(tmp_path_factory) -> Path:
+    return synth(SPEC, tmp_path_factory.mktemp("nominal") / "g.json")
+
+
+def strategy_of(path: Path, spec_text: str):
+    return read_strategy(path.read_text(), str(path), parse_spec(spec_text, "<spec>"))
+
+
+def verifies(spec_text: str, path: Path, **kw) -> bool:
+    game = compile_spec(parse_spec(spec_text, "<spec>"))
+    return verify(game, strategy_of(path, spec_text), **kw).ok
+
+
+# ------------------------------------------------------------ success
+
+
+def test_patch_writes_verified_strategy_that_avoids_the_cell(nominal, tmp_path):
+    out, rep = tmp_path / "p.json", tmp_path / "r.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--report", rep, "-v"])
+    assert r.exit_code == 0, r.output
+    assert "growth steps" in r.output  # -v report on stderr (mixed in by CliRunner)
+    assert verifies(BLOCKED.read_text(), out)
+    v = run(["verify", BLOCKED, out])
+    assert v.exit_code == 0, v.output
+    s = strategy_of(out, BLOCKED.read_text())
+    assert not [n for n in s.nodes if (n.state[2], n.state[3]) == (2, 2)]
+    report = json.loads(rep.read_text())
+    assert report["neighbourhood"]["grow_steps"] >= 1
+    assert report["neighbourhood"]["states_after"] > report["neighbourhood"]["states_before"]
+    assert report["affected"]["cond1"] > 0
+    assert report["nodes"]["after"] == len(s.nodes)
+
+
+@pytest.mark.parametrize("fmt", ["aut", "txt", "dot"])
+def test_other_output_formats(nominal, fmt):
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-t", fmt])
+    assert r.exit_code == 0, r.output
+    assert r.output.strip()
+
+
+def test_aut_input(nominal, tmp_path):
+    aut = tmp_path / "g.aut"
+    assert run(["convert", nominal, "-t", "aut", "-o", aut]).exit_code == 0
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", aut, "-e", EDC, "-o", out])
+    assert r.exit_code == 0, r.output
+    assert verifies(BLOCKED.read_text(), out)
+
+
+def test_output_can_be_patched_again(nominal, tmp_path):
+    first = tmp_path / "p1.json"
+    assert run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", first]).exit_code == 0
+    text = BLOCKED.read_text()
+    assert verifies(text, first, annotation=True)
+    b = gw.block(gw.parse_world(text), strategy_of(first, text), 3, spec_text=text,
+                 is_realizable=gw.solver_realizable)
+    spec2, edc2 = tmp_path / "s2.spc", tmp_path / "b2.edc"
+    spec2.write_text(b.changed_spec_text)
+    edc2.write_text(b.edc_text)
+    second = tmp_path / "p2.json"
+    r = run(["patch", BLOCKED, "-a", first, "-e", edc2, "-o", second])
+    assert r.exit_code == 0, r.output
+    assert verifies(b.changed_spec_text, second, annotation=True)
+    assert run(["verify", spec2, second]).exit_code == 0
+
+
+def test_chain_of_20_blocks_through_cli(tmp_path):
+    world = gw.gridworld(4, 20, 0.1, 3)
+    text = gw.world_spec(world)
+    spec = tmp_path / "s0.spc"
+    spec.write_text(text)
+    strat = synth(spec, tmp_path / "a0.json")
+    for k in range(20):
+        b = gw.block(world, strategy_of(strat, text), 100 + k, spec_text=text, is_realizable=gw.solver_realizable)
+        edc = tmp_path / f"b{k}.edc"
+        edc.write_text(b.edc_text)
+        out = tmp_path / f"a{k + 1}.json"
+        r = run(["patch", spec, "-a", strat, "-e", edc, "-o", out])
+        assert r.exit_code == 0, f"block {k} at {b.cell}: {r.output}"
+        world, text = b.world, b.changed_spec_text
+        spec = tmp_path / f"s{k + 1}.spc"
+        spec.write_text(text)
+        assert verifies(text, out), f"block {k} at {b.cell}"
+        blocked = set(world.robot_blocked)
+        assert not [n for n in strategy_of(out, text).nodes if (n.state[2], n.state[3]) in blocked]
+        strat = out
+    assert len(world.robot_blocked) == 20
+    assert run(["verify", spec, strat]).exit_code == 0
+
+
+# ------------------------------------------------------------ env-edge changes
+
+TOGGLE = """\
+ENV: e;
+SYS: x [0,3];
+ENVINIT: !e;
+ENVTRANS: ;
+ENVGOAL: []<> !e;
+SYSINIT: x = 0;
+SYSTRANS: [](x = 0 -> (x' = 0 | x' = 1))
+& [](x = 1 -> (x' = 0 | x' = 1 | x' = 2))
+& [](x = 2 -> (x' = 1 | x' = 2 | x' = 3))
+& [](x = 3 -> (x' = 2 | x' = 3 | x' = 0))
+& [](e' -> !(x' = 3));
+SYSGOAL: []<> x = 3 & []<> x = 0;
+"""
+
+# e can never become true (until relaxed); short way 0 -> 1 -> 3, long way 0 -> 4 -> 5 -> 3.
+ENV_RELAX = """\
+ENV: e;
+SYS: x [0,7];
+ENVINIT: !e;
+ENVTRANS: [](!e');
+ENVGOAL: ;
+SYSINIT: x = 0;
+SYSTRANS: [](x = 0 -> (x' = 1 | x' = 4))
+& [](x = 1 -> (x' = 3 | x' = 0))
+& [](x = 4 -> x' = 5)
+& [](x = 5 -> x' = 3)
+& [](x = 3 -> x' = 0)
+& [](!(x' = 2) & !(x' = 6) & !(x' = 7))
+& [](e' -> !(x' = 3));
+SYSGOAL: []<> x = 3;
+"""
+
+# The changed specs, to verify the CLI's output against phi' written as a spec.
+TOGGLE_RESTRICTED = TOGGLE.replace("ENVTRANS: ;", "ENVTRANS: [](!(!e & x = 1 & e'));")
+TOGGLE_BLOCKENV = TOGGLE.replace("ENVTRANS: ;", "ENVTRANS: [](!e');")
+TOGGLE_RELAXED = TOGGLE.replace("[](x = 0 -> (x' = 0 | x' = 1))", "[](x = 0 -> (x' = 0 | x' = 1 | (!e' & x' = 2)))")
+ENV_RELAXED = ENV_RELAX.replace("ENVTRANS: [](!e');", "ENVTRANS: [](!e' | (!e & x = 1));")
+
+
+def write(tmp_path, name, text) -> Path:
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize(
+    "spec_text, edc, changed_text, unchanged",
+    [
+        pytest.param(ENV_RELAX, "0 1\n0 0\n0 3\nrelax 0 1 1\n", ENV_RELAXED, False, id="env-relax"),
+        pytest.param(TOGGLE, "0 1\n0 2\nrestrict 0 1 1\n", TOGGLE_RESTRICTED, False, id="env-restrict"),
+        pytest.param(TOGGLE, "0 0\nblockenv 1\n", TOGGLE_BLOCKENV, False, id="blockenv"),
+        pytest.param(TOGGLE, "0 0\n0 1\nrelax 0 0 0 2\n", TOGGLE_RELAXED, True, id="sys-relax"),
+    ],
+)
+def test_env_and_sys_edge_changes(tmp_path, spec_text, edc, changed_text, unchanged):
+    spec = write(tmp_path, "s.spc", spec_text)
+    changed = write(tmp_path, "c.spc", changed_text)
+    e = write(tmp_path, "c.edc", edc)
+    a = synth(spec, tmp_path / "a.json")
+    out, rep = tmp_path / "p.json", tmp_path / "r.json"
+    r = run(["patch", spec, "-a", a, "-e", e, "-o", out, "--report", rep])
+    assert r.exit_code == 0, r.output
+    assert run(["verify", changed, out]).exit_code == 0
+    report = json.loads(rep.read_text())
+    assert report["unchanged"] is unchanged
+    if unchanged:
+        before, after = strategy_of(a, spec_text), strategy_of(out, spec_text)
+        assert [(n.state, n.mode, n.rgrad, n.initial, n.trans) for n in before.nodes] == [
+            (n.state, n.mode, n.rgrad, n.initial, n.trans) for n in after.nodes
+        ]
+    if "relax 0 1 1" in edc:
+        assert report["affected"]["cond2"] == 1
+        assert report["neighbourhood"]["grow_steps"] > 0
+
+
+# ------------------------------------------------------------ bad inputs
+
+
+def test_edc_values_outside_the_spec(nominal, tmp_path):
+    e = write(tmp_path, "bad.edc", "0 0 1 1\nblocksys 9 99\n")
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", e, "-o", out])
+    assert r.exit_code == 2, r.output
+    assert "bad.edc:2:" in r.output and "outside its domain" in r.output
+    assert not out.exists()
+
+
+def test_edc_wrong_number_of_values(nominal, tmp_path):
+    e = write(tmp_path, "bad.edc", "0 0 1\nblocksys 1 1\n")
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", e, "-o", out])
+    assert r.exit_code == 2, r.output
+    assert not out.exists()
+
+
+def test_strategy_for_another_spec(tmp_path):
+    other = synth(write(tmp_path, "t.spc", TOGGLE), tmp_path / "t.json")
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", other, "-e", EDC, "-o", out])
+    assert r.exit_code == 2, r.output
+    assert "variable" in r.output and "declares" in r.output
+    assert not out.exists()
+
+
+def test_strategy_that_does_not_verify(nominal, tmp_path):
+    s = strategy_of(nominal, SPEC.read_text())
+    victim = next(n for n in s.nodes if n.rgrad > 0 and n.trans)
+    victim.trans = victim.trans[:-1] if len(victim.trans) > 1 else []
+    victim.rgrad = 0  # breaks Definition 1 as well as the env coverage
+    bad = write(tmp_path, "bad.json", write_json(s))
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", bad, "-e", EDC, "-o", out])
+    assert r.exit_code == 1, r.output
+    assert "not a valid annotated strategy" in r.output
+    assert not out.exists()
+
+
+def test_gr1c_annotation_convention_is_refused(nominal, tmp_path):
+    s = strategy_of(nominal, SPEC.read_text())
+    s.extra["annotation"] = "gr1c"
+    p = write(tmp_path, "g.json", write_json(s))
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", p, "-e", EDC, "-o", out])
+    assert r.exit_code == 1, r.output
+    assert "gr1c" in r.output
+    assert not out.exists()
+
+
+CORRIDOR = """\
+SYS: x [0,4];
+SYSINIT: x = 0;
+SYSTRANS: [](x = 0 -> (x' = 0 | x' = 1))
+& [](x = 1 -> (x' = 0 | x' = 1 | x' = 2))
+& [](x = 2 -> (x' = 1 | x' = 2 | x' = 3))
+& [](x = 3 -> (x' = 2 | x' = 3 | x' = 4))
+& [](x = 4 -> (x' = 3 | x' = 4));
+SYSGOAL: []<> x = 0 & []<> x = 4;
+"""
+
+
+def test_unrealizable_changed_game(tmp_path):
+    spec = write(tmp_path, "c.spc", CORRIDOR)
+    a = synth(spec, tmp_path / "a.json")
+    e = write(tmp_path, "cut.edc", "1\n2\n3\nblocksys 2\n")
+    out = tmp_path / "p.json"
+    r = run(["patch", spec, "-a", a, "-e", e, "-o", out])
+    assert r.exit_code == 1, r.output
+    assert "goal mode" in r.output and "unrealizable" in r.output
+    assert not out.exists()
+
+
+def test_max_grow_zero_on_a_trial_that_needs_growth(nominal, tmp_path):
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--max-grow", "0"])
+    assert r.exit_code == 1, r.output
+    assert "goal mode" in r.output and "--max-grow 0" in r.output
+    assert not out.exists()
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--max-grow", "1"])
+    assert r.exit_code == 0, r.output
