@@ -27,7 +27,7 @@ where gr1c's patch tool fails on most trials):
   a kept node of the next mode or into that mode's local winning set
   (solving a local problem for that mode if it had none).
 - A local problem lost inside N, an entry outside the local winning set,
-  or an affected node outside N grows N by one step of pre- and
+  or an affected node (repaired goal nodes included) outside N grows N by one step of pre- and
   post-image (in phi') and retries, up to ``max_grow`` steps (None: until
   N stops growing).
 
@@ -302,7 +302,13 @@ def patch(
         return strategy, changed, report
 
     t0 = time.perf_counter()
-    affected_states = _states_bdd(game, {strategy.nodes[v].state for vs in U.values() for v in vs})
+    # The affected goal nodes count too: their repair (_goal_moves) reads
+    # moves off the TRANS restricted to N, which is exact only on N (with the
+    # goal node outside N, a dropped conjunct let the robot jump two cells:
+    # 6x20, density 0.5, seed 4, radius 0).
+    affected_states = _states_bdd(
+        game, {strategy.nodes[v].state for vs in U.values() for v in vs} | {strategy.nodes[v].state for v in goal_nodes}
+    )
     steps = 0
     while True:
         if (affected_states & ~region) == game.false:

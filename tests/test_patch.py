@@ -285,6 +285,28 @@ def test_sys_restrict_at_goal_node():
     )
 
 
+@pytest.mark.parametrize("n", ["0 0", "1 1"])
+def test_affected_goal_node_outside_n_grows_n(n):
+    # Regression: the goal node (x = 3) lay outside N, and its repair read
+    # moves off the TRANS restricted to N, where the restrict conjunct was
+    # dropped: the removed edge 3 -> 0 stayed (illegal-sys, internal error).
+    strategy, result, report = patched(TOGGLE, f"{n}\nrestrict 0 3 0 0\nrestrict 0 3 1 0\n")
+    assert report.affected_goal_nodes == 1 and report.grow_steps > 0
+
+
+def test_unrealizable_block_outside_n_is_a_patch_error():
+    # Regression (6x20, density 0.5, seed 4, radius 0: N is the blocked cell
+    # alone): the goal node next to the cell lay outside N and got an illegal
+    # two-cell jump; now N grows to it and the unrealizable game is reported.
+    world = gw.gridworld(6, 20, 0.5, 4)
+    text = gw.world_spec(world)
+    spec, game = load(text)
+    strategy = synthesize(game).strategy
+    b = gw.block(world, strategy, 4, radius=0)
+    with pytest.raises(PatchError, match=r"goal mode \d+.*unrealizable"):
+        patch(game, strategy, parse_edc(b.edc_text, spec))
+
+
 def test_sys_relax_leaves_strategy_unchanged():
     spec, game = load(TOGGLE)
     strategy = synthesize(game).strategy
