@@ -420,6 +420,10 @@ def plot(results: list[Trial], path: str) -> None:
         ax.set_ylim(lo, hi)
     ax.set_xscale("log")
     ax.set_yscale("log")
+    from matplotlib.ticker import NullFormatter
+
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_minor_formatter(NullFormatter())  # minor labels overlap on short decades
     ax.set_xlabel("global resynthesis time (s)")
     ax.set_ylabel("patch time (s)")
     ax.set_title("Patch vs global resynthesis, cold (parse + compile incl.)", fontsize=10)
