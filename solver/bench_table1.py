@@ -7,7 +7,10 @@ two ways to a strategy for the changed spec, each timed in-process with
 ``time.perf_counter`` (median of ``repeat`` runs):
 
 - **global**: ``parse_spec(changed) + compile_spec + synthesize``;
-- **patch**: ``parse_spec(original) + compile_spec + parse_edc + patch``
+- **patch**: ``parse_spec(original) + compile_spec + parse_edc + patch``;
+- **patch cached**: the same, but the original's compiled game comes from
+  ``compiler.cache.compile_text``, filled by the nominal synthesis (the
+  product path: patch right after synth in one process),
   (``check=False``; the nominal strategy is the in-memory one);
 
 and the *warm* times, with the compiled games in memory: ``synthesize`` on
@@ -34,6 +37,7 @@ from dataclasses import asdict, dataclass, field, fields
 from typing import Callable, Iterable, Optional
 
 from gr1patch.compiler import compile_spec
+from gr1patch.compiler.cache import compile_text
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.grammar.errors import InputError
 from gr1patch.specs.gridworld import block, gridworld, solver_realizable, world_spec
@@ -106,6 +110,10 @@ class Trial:
     nodes_patched: Optional[int] = None
     global_cold: Optional[float] = None
     patch_cold: Optional[float] = None
+    # Cold patch through compile_text: the nominal synthesis's compiled game
+    # is reused from the in-process cache (parse_edc + patch are timed).
+    patch_cached: Optional[float] = None
+    ratio_cached: Optional[float] = None
     global_warm: Optional[float] = None
     patch_warm: Optional[float] = None
     ratio_cold: Optional[float] = None
@@ -171,6 +179,14 @@ def _cold_patch(text: str, edc: str, strategy) -> dict:
     }
 
 
+def _cached_patch(text: str, edc: str, strategy) -> dict:
+    t0 = time.perf_counter()
+    spec, game = compile_text(text, "<nominal>")
+    changes = parse_edc(edc, spec, "<block.edc>")
+    result = patch(game, strategy, changes, check=False)
+    return {"total": time.perf_counter() - t0, "result": result}
+
+
 def _timed(fn: Callable[[], object]) -> dict:
     t0 = time.perf_counter()
     out = fn()
@@ -196,8 +212,7 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
             world = gridworld(cfg.rows, cfg.cols, cfg.density, world_seed, is_realizable=solver_realizable)
             text = world_spec(world)
             stage = "synthesizing the nominal strategy"
-            spec = parse_spec(text, "<nominal>")
-            game = compile_spec(spec)
+            spec, game = compile_text(text, "<nominal>")
             nominal = synthesize(game).strategy
             stage = "blocking a visited cell"
             try:
@@ -222,6 +237,7 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         t.patch_cold, t.patch_parse, t.patch_compile, t.patch_parse_edc, t.patch_patch = (
             p["total"], p["parse"], p["compile"], p["parse_edc"], p["patch"])
         patched, report = p["result"]
+        t.patch_cached = _median_runs(lambda: _cached_patch(text, b.edc_text, nominal), repeat)["total"]
         t.grow_steps = report.grow_steps
         t.n_states_initial, t.n_states_final = report.n_states_initial, report.n_states_final
         t.nodes_global, t.nodes_patched = len(global_strategy.nodes), len(patched.nodes)
@@ -233,6 +249,7 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         t.patch_warm = _median_runs(
             lambda: _timed(lambda: patch(game, nominal, changes, check=False)), repeat)["total"]
         t.ratio_cold = t.patch_cold / t.global_cold
+        t.ratio_cached = t.patch_cached / t.global_cold
         t.ratio_warm = t.patch_warm / t.global_warm
 
         stage = "verification"
@@ -277,6 +294,7 @@ class Summary:
     ok: int
     cold: tuple[float, float, float, float]  # min, mean, max, std dev
     warm: tuple[float, float, float, float]
+    cached: tuple[float, float, float, float]
     mean_times: dict[str, float] = field(default_factory=dict)
     mean_phases: dict[str, float] = field(default_factory=dict)
     grew: int = 0
@@ -306,8 +324,9 @@ def summarize(results: list[Trial]) -> list[Summary]:
         out.append(Summary(
             config=label, density=ts[0].density, trials=len(ts), ok=len(ok),
             cold=_stats([t.ratio_cold for t in ok]), warm=_stats([t.ratio_warm for t in ok]),
+            cached=_stats([t.ratio_cached for t in ok]),
             mean_times={k: _mean(getattr(t, k) for t in ok)
-                        for k in ("global_cold", "patch_cold", "global_warm", "patch_warm")},
+                        for k in ("global_cold", "patch_cold", "patch_cached", "global_warm", "patch_warm")},
             mean_phases={k: _mean(getattr(t, k) for t in ok)
                          for k in ("patch_parse", "patch_compile", "patch_parse_edc", "patch_patch",
                                    "global_parse", "global_compile", "global_synth")},
@@ -351,11 +370,17 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm] for s in sums],
     )
-    out += ["", "Mean absolute times (ms)", ""]
+    out += ["", "Cold ratio with the nominal compile reused (compile_text cache hit: parse_edc + patch"
+            " / global cold)", ""]
     out += _fmt_table(
-        ["config", "global cold", "patch cold", "global warm", "patch warm"],
-        [[s.config] + [_ms(s.mean_times[k]) for k in ("global_cold", "patch_cold", "global_warm", "patch_warm")]
-         for s in sums],
+        ["config", "density", "N", "ok"] + ratio_cols,
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cached] for s in sums],
+    )
+    out += ["", "Mean absolute times (ms)", ""]
+    keys = ("global_cold", "patch_cold", "patch_cached", "global_warm", "patch_warm")
+    out += _fmt_table(
+        ["config", "global cold", "patch cold", "patch cached", "global warm", "patch warm"],
+        [[s.config] + [_ms(s.mean_times[k]) for k in keys] for s in sums],
     )
     out += ["", "Where the cold time goes (mean ms)", ""]
     out += _fmt_table(
