@@ -302,7 +302,8 @@ class Summary:
     redraws: int = 0
 
 
-def _stats(xs: list[float]) -> tuple[float, float, float, float]:
+def _stats(xs: list) -> tuple[float, float, float, float]:
+    xs = [x for x in xs if x is not None]
     if not xs:
         return (math.nan,) * 4
     sd = statistics.stdev(xs) if len(xs) > 1 else 0.0
