@@ -62,6 +62,11 @@ def write_output(text: str, path: str | None) -> None:
         click.echo(text, nl=not text.endswith("\n"))
         return
     target = Path(path)
+    if target.exists() and not target.is_file():
+        # A device or pipe (e.g. /dev/stdout): write through, never replace it.
+        with open(target, "w", encoding="utf-8") as f:
+            f.write(text)
+        return
     directory = target.parent if str(target.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=directory)
     try:
