@@ -63,11 +63,16 @@ def variables(draw, max_states: int = 64) -> tuple[tuple[Variable, ...], tuple[V
     return env, sys
 
 
-def atoms(vs: list[Variable], primed_ok: set[str]) -> st.SearchStrategy[Expr]:
-    """Atoms over ``vs``: current values of all, primed values of ``primed_ok``."""
+def atoms(
+    vs: list[Variable], primed_ok: set[str], current: bool = True, consts: bool = True
+) -> st.SearchStrategy[Expr]:
+    """Atoms over ``vs``: current values of all (unless ``current`` is
+    False), primed values of ``primed_ok``; ``True``/``False`` if ``consts``
+    (always when there is nothing else)."""
     choices = []
     for v in vs:
-        for primed in (False, True) if v.name in primed_ok else (False,):
+        options = ((False,) if current else ()) + ((True,) if v.name in primed_ok else ())
+        for primed in options:
             if v.is_bool:
                 choices.append(st.just(Var(v.name, primed)))
             else:
@@ -77,15 +82,22 @@ def atoms(vs: list[Variable], primed_ok: set[str]) -> st.SearchStrategy[Expr]:
                         st.just(v.name),
                         st.just(primed),
                         st.sampled_from(CMP_OPS),
-                        st.integers(v.low - 1, v.high + 1),
+                        st.one_of(st.integers(v.low, v.high), st.integers(v.low - 1, v.high + 1)),
                     )
                 )
-    choices.append(st.builds(Const, st.booleans()))
+    if consts or not choices:
+        choices.append(st.builds(Const, st.booleans()))
     return st.one_of(*choices)
 
 
-def formulas(vs: list[Variable], primed_ok: set[str] = frozenset(), max_leaves: int = 6) -> st.SearchStrategy[Expr]:
-    leaves = atoms(vs, set(primed_ok))
+def formulas(
+    vs: list[Variable],
+    primed_ok: set[str] = frozenset(),
+    max_leaves: int = 6,
+    current: bool = True,
+    consts: bool = True,
+) -> st.SearchStrategy[Expr]:
+    leaves = atoms(vs, set(primed_ok), current, consts)
 
     def extend(children):
         return st.one_of(
@@ -99,6 +111,18 @@ def formulas(vs: list[Variable], primed_ok: set[str] = frozenset(), max_leaves: 
         )
 
     return st.recursive(leaves, extend, max_leaves=max_leaves)
+
+
+def transitions(vs: list[Variable], primed_ok: set[str]) -> st.SearchStrategy[Expr]:
+    """A TRANS conjunct: mostly the usual ``guard -> constraint on next values``
+    (which makes for games with some play in them), sometimes any formula."""
+    guarded = st.builds(
+        Binary,
+        st.just("->"),
+        formulas(vs, max_leaves=3, consts=False),
+        formulas(vs, primed_ok, max_leaves=3, current=False, consts=False),
+    )
+    return st.one_of(guarded, guarded, formulas(vs, primed_ok))
 
 
 @st.composite
@@ -124,10 +148,13 @@ def specs(draw, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT, max_states: in
                 env_init = None
             else:
                 sys_init = None
-    env_trans = tuple(draw(st.lists(formulas(allv, env_names), max_size=2)))
-    sys_trans = tuple(draw(st.lists(formulas(allv, all_names), max_size=2)))
-    env_goals = tuple(draw(st.lists(formulas(allv, max_leaves=4), max_size=2)))
-    sys_goals = tuple(draw(st.lists(formulas(allv, max_leaves=4), max_size=3)))
+    def some(strategy, lo, hi):
+        return tuple(draw(strategy) for _ in range(draw(st.integers(lo, hi))))
+
+    env_trans = some(transitions(allv, env_names), 0, 2)
+    sys_trans = some(transitions(allv, all_names), 0, 3)
+    env_goals = some(formulas(allv, max_leaves=3, consts=False), 0, 2)
+    sys_goals = some(formulas(allv, max_leaves=3, consts=False), 0, 3)
     return Spec(
         env_vars=env,
         sys_vars=sys,

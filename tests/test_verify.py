@@ -311,6 +311,15 @@ def test_synthesized_passes(name, backend):
     assert r.ok, r.report(s)
 
 
+def test_synthesized_with_env_dead_ends(backend):
+    # From s0=0 the environment has no legal move (the system wins there);
+    # found by the property below: synthesis must not need a move there.
+    g = game_text("ENV:; SYS: s0 [0,2] s1; ENVTRANS: [](s0=0 -> False);", backend)
+    s = synthesize_or_none(g, InitMode.ALL_ENV_EXIST_SYS_INIT)
+    assert s is not None
+    assert verify(g, s).ok
+
+
 @st.composite
 def init_and_spec(draw):
     init = draw(st.sampled_from(list(InitMode)))
@@ -327,6 +336,24 @@ def test_every_synthesized_strategy_verifies(case):
         return
     r = verify(g, s, init=init)
     assert r.ok, r.report(s)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(init_and_spec(), st.data())
+def test_dropped_edge_of_synthesized_strategy_is_caught(case, data):
+    init, spec = case
+    g = compile_spec(spec)
+    s = synthesize_or_none(g, init)
+    if s is None or not any(n.trans for n in s.nodes):
+        return
+    i = data.draw(st.sampled_from([k for k, n in enumerate(s.nodes) if n.trans]))
+    node = s.nodes[i]
+    j = node.trans.pop(data.draw(st.integers(0, len(node.trans) - 1)))
+    n_env = len(g.env_vars)
+    env_part = s.nodes[j].state[:n_env]
+    r = verify(g, s, init=init)
+    if all(s.nodes[k].state[:n_env] != env_part for k in node.trans):
+        assert "missing-move" in r.kinds(), r.report(s)
 
 
 # --------------------------------------------------------------------- CLI
