@@ -65,3 +65,139 @@ def and_exists(bdd: Any, u: Any, v: Any, qvars: list[str]) -> Any:
     if _CuddBDD is not None and isinstance(bdd, _CuddBDD):
         return _cudd_and_exists(u, v, set(qvars))
     return bdd.exist(qvars, u & v)
+
+
+class MintermEnumerator:
+    """All satisfying assignments of a BDD over fixed ``care_vars``, as ints.
+
+    Bit ``k`` of a returned code is the value of ``care_vars[k]``.  Much
+    cheaper than ``pick_iter`` (which builds a dict per cube and per
+    minterm in Python and toggles CUDD's reordering): one memoised pass over
+    the BDD's nodes, expanding don't-cares with integer ors.  The variable
+    order must not change while an enumerator is in use (reordering off).
+    The support of every enumerated BDD must lie inside ``care_vars``.
+    """
+
+    def __init__(self, bdd: Any, care_vars: list[str]):
+        self.bdd = bdd
+        self.care_vars = list(care_vars)
+        by_level = sorted(range(len(care_vars)), key=lambda k: bdd.level_of_var(care_vars[k]))
+        # position in level order -> weight in the code
+        self.weights = [1 << k for k in by_level]
+        self.position = {care_vars[k]: i for i, k in enumerate(by_level)}
+        self._chosen_key: frozenset[str] | None = None
+        self._memo: dict = {}
+        self._is_chosen: list[bool] = []
+
+    def codes(self, u: Any) -> list[int]:
+        """The codes of ``u``'s minterms (unsorted, each once)."""
+        weights, position = self.weights, self.position
+        n = len(weights)
+        memo: dict[tuple[int, bool], tuple[int, list[int]]] = {}
+
+        def expand(codes: list[int], lo: int, hi: int) -> list[int]:
+            # positions lo..hi-1 are free
+            for p in range(lo, hi):
+                w = weights[p]
+                codes = codes + [c | w for c in codes]
+            return codes
+
+        def rec(f: Any, neg: bool) -> tuple[int, list[int]]:
+            """(position of f's variable, codes over positions >= it)."""
+            key = (int(f), neg)
+            hit = memo.get(key)
+            if hit is not None:
+                return hit
+            neg ^= f.negated
+            var = f.var
+            if var is None:
+                out = (n, [] if neg else [0])
+            else:
+                i = position.get(var)
+                if i is None:
+                    raise ValueError(f"variable {var!r} of the BDD is not a care variable")
+                plo, lo = rec(f.low, neg)
+                phi, hi = rec(f.high, neg)
+                codes = expand(lo, i + 1, plo) if lo else []
+                if hi:
+                    w = weights[i]
+                    codes = codes + [c | w for c in expand(hi, i + 1, phi)]
+                out = (i, codes)
+            memo[key] = out
+            return out
+
+        p, codes = rec(u, False)
+        return expand(codes, 0, p) if codes else []
+
+    def choices(self, u: Any, chosen: set[str]) -> dict[int, int]:
+        """One minterm of ``u`` per assignment of the care variables not in ``chosen``.
+
+        Returns a new dict {code of the other variables: full code}.  The
+        chosen variables are fixed as the BDD is walked: at a node of a
+        chosen variable the 0 branch wins wherever it has a minterm; a chosen
+        variable outside the support is 0.  So for a relation R(x, y) with
+        ``chosen`` = y this is a function x -> y inside R, the least y in
+        the variable order, computed in one memoised pass with no BDD
+        operation.  The memo lives as long as the enumerator (for one
+        ``chosen`` set) and keeps its BDD nodes alive, so sub-BDDs shared
+        between calls are walked once.
+        """
+        weights, position = self.weights, self.position
+        n = len(weights)
+        key0 = frozenset(chosen)
+        if self._chosen_key != key0:
+            self._chosen_key = key0
+            self._memo = {}
+            self._is_chosen = [self.care_vars[w.bit_length() - 1] in chosen for w in weights]
+        is_chosen = self._is_chosen
+        memo = self._memo
+
+        def expand(m: dict[int, int], lo: int, hi: int) -> dict[int, int]:
+            for p in range(lo, hi):
+                if is_chosen[p]:
+                    continue
+                w = weights[p]
+                m2 = dict(m)
+                for k, c in m.items():
+                    m2[k | w] = c | w
+                m = m2
+            return m
+
+        def rec(f: Any, neg: bool) -> tuple[int, dict[int, int]]:
+            key = (int(f), neg)
+            hit = memo.get(key)
+            if hit is not None:
+                return hit[1], hit[2]
+            var = f.var
+            neg2 = neg ^ f.negated
+            if var is None:
+                i, m = n, ({} if neg2 else {0: 0})
+            else:
+                i = position.get(var)
+                if i is None:
+                    raise ValueError(f"variable {var!r} of the BDD is not a care variable")
+                plo, lo = rec(f.low, neg2)
+                phi, hi = rec(f.high, neg2)
+                if lo and plo > i + 1:
+                    lo = expand(lo, i + 1, plo)
+                if hi and phi > i + 1:
+                    hi = expand(hi, i + 1, phi)
+                w = weights[i]
+                if is_chosen[i]:
+                    m = {k: c | w for k, c in hi.items()}
+                    m.update(lo)
+                else:
+                    m = dict(lo)
+                    for k, c in hi.items():
+                        m[k | w] = c | w
+            # f is kept so that its node (and key) stays alive
+            memo[key] = (f, i, m)
+            return i, m
+
+        p, m = rec(u, False)
+        return expand(m, 0, p) if m and p > 0 else dict(m)
+
+    def clear(self) -> None:
+        """Drop the memo of ``choices`` (and the BDD references it holds)."""
+        self._memo.clear()
+        self._chosen_key = None

@@ -19,7 +19,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from functools import reduce
-from typing import Any, Iterable, Iterator
+from typing import Any, Callable, Iterable, Iterator
 
 from gr1patch.grammar.ast import (
     Binary,
@@ -34,7 +34,7 @@ from gr1patch.grammar.ast import (
     fold,
 )
 
-from .bdd import backend_name, new_manager, set_reordering
+from .bdd import MintermEnumerator, backend_name, new_manager, set_reordering
 
 
 @dataclass
@@ -107,6 +107,47 @@ class Game:
         nxt = self.xp_bits + self.yp_bits
         self._prime_map = dict(zip(cur, nxt))
         self._unprime_map = dict(zip(nxt, cur))
+        # (offset, mask, low) per variable: a code over xp_bits + yp_bits
+        # is every variable's bits, LSB first, in ENV-then-SYS order.
+        fields, off = [], 0
+        for v in self.variables:
+            fields.append((off, (1 << len(v.bits)) - 1, v.low))
+            off += len(v.bits)
+        self._code_fields = fields
+
+    def successor_chooser(self) -> Callable[[Any, Any], list[tuple[int, ...]]]:
+        """A function ``choose(moves, prefer)``: one next state per env move.
+
+        ``moves`` is a relation over primed bits (env' and sys'); the result
+        has, for every env' of ``moves``, one full next state (ENV then SYS
+        values) inside ``moves``: the one in ``prefer`` (a subset of
+        ``moves``, or None) when there is one, else the least sys' in the
+        variable order.  Unsorted.  It walks the BDDs in Python (no BDD
+        operations, no dict per minterm) and reads the variable order once:
+        keep reordering off while using it, and call ``choose.clear()`` when
+        done (its memo holds BDD nodes).
+        """
+        enum = MintermEnumerator(self.bdd, self.xp_bits + self.yp_bits)
+        chosen = set(self.yp_bits)
+        fields = self._code_fields
+        false = self.bdd.false
+
+        decoded: dict[int, tuple[int, ...]] = {}
+
+        def decode(c: int) -> tuple[int, ...]:
+            t = decoded.get(c)
+            if t is None:
+                t = decoded[c] = tuple(low + ((c >> off) & mask) for off, mask, low in fields)
+            return t
+
+        def choose(moves: Any, prefer: Any = None) -> list[tuple[int, ...]]:
+            m = enum.choices(moves, chosen)
+            if prefer is not None and prefer != false:
+                m.update(enum.choices(prefer, chosen))
+            return [decode(c) for c in m.values()]
+
+        choose.clear = enum.clear  # type: ignore[attr-defined]
+        return choose
 
     # -- states ------------------------------------------------------------
 

@@ -37,7 +37,8 @@ from collections import deque
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from gr1patch.compiler import Game
+from gr1patch.compiler import Game, and_exists
+from gr1patch.compiler.bdd import set_reordering
 from gr1patch.grammar.ast import InitMode
 
 from .automaton import Node, Strategy
@@ -176,14 +177,67 @@ def synthesize(
     return SynthesisResult(strategy, real, stats, timings)
 
 
-def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, ...]]) -> Strategy:
-    """Breadth-first construction from initial states (mode 0), least-rank moves."""
+def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int, env_moves: Any) -> Any:
+    """The moves of ``moves`` (over env', sys') into the least rank reachable per env move.
+
+    For every env move the least r <= ``limit`` with a sys move into
+    ``target[r]`` is found by bisection on the monotone sets
+    ``E(r) = exists sys'. moves & target[r]``: only the ranks where E grows
+    are visited, so the cost is per node (a few relational products), not
+    per env move.  ``E(limit)`` must cover ``env_moves``.
+    """
     bdd = game.bdd
+    false = bdd.false
+    yp = game.yp_bits
+    cache: dict[int, Any] = {}
+
+    def e(r: int) -> Any:
+        u = cache.get(r)
+        if u is None:
+            u = cache[r] = and_exists(bdd, moves, target[r], yp)
+        return u
+
+    best = false
+    # (lo, E(lo), hi, E(hi)): the env moves first covered in lo < r <= hi
+    # are E(hi) & ~E(lo); lo == -1 stands for "nothing covered".
+    stack = [(-1, false, limit, e(limit))]
+    if (env_moves & ~stack[0][3]) != false:
+        return false
+    while stack:
+        lo, elo, hi, ehi = stack.pop()
+        if elo == ehi:
+            continue
+        if hi - lo == 1:
+            best |= target[hi] & (ehi & ~elo)
+            continue
+        mid = (lo + hi) // 2
+        emid = e(mid)
+        stack.append((mid, emid, hi, ehi))
+        stack.append((lo, elo, mid, emid))
+    return moves & best
+
+
+def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, ...]]) -> Strategy:
+    """Breadth-first construction from initial states (mode 0), least-rank moves.
+
+    Per node, symbolically: the env moves (cofactor of ENVTRANS), the least
+    rank each env move can reach (``_least_rank_moves``), among those moves
+    the ones into a state that already has a node with that mode (gr1c's
+    trick for smaller automata), then one sys move per env move (the
+    lexicographically least sys bits); the successors are then enumerated
+    at once.  Deterministic: it depends only on the game and ``initial``.
+    """
+    bdd = game.bdd
+    false = bdd.false
     env, sys = strategy_variables(game)
     strategy = Strategy(env, sys, extra={"annotation": ANNOTATION_OURS, "annotation_rule": ANNOTATION})
     ids: dict[tuple[tuple[int, ...], int], int] = {}
     queue: deque[int] = deque()
-    n_env = len(game.env_vars)
+    reorder = bdd.configure()["reordering"]
+    set_reordering(bdd, False)
+    choose = game.successor_chooser()
+    # Per mode, the primed states that have a node of that mode.
+    known = [false] * len(ranks)
 
     def node_for(state: tuple[int, ...], mode: int) -> int:
         key = (state, mode)
@@ -193,38 +247,39 @@ def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, .
             ids[key] = i
             rgrad = ranks[mode].rank_of(game, game.state_cube(state))
             strategy.nodes.append(Node(state, mode, rgrad, False))
+            known[mode] = known[mode] | game.state_cube(state, primed=True)
             queue.append(i)
         return i
 
-    for s in initial:
-        strategy.nodes[node_for(s, 0)].initial = True
+    try:
+        for s in initial:
+            strategy.nodes[node_for(s, 0)].initial = True
 
-    while queue:
-        i = queue.popleft()
-        node = strategy.nodes[i]
-        assign = game.state_assignment(node.state)
-        cube = bdd.cube(assign)
-        mode = node.mode if node.rgrad > 0 else next_mode(game, cube, node.mode)
-        target = ranks[mode].upto_primed
-        # Least-rank successors: a goal state may move anywhere in Z; any
-        # other state never needs more than its own rank.
-        limit = len(target) - 1 if node.rgrad == 0 or mode != node.mode else node.rgrad
-        env_moves = game.restrict(game.env_trans, assign)
-        sys_here = game.restrict(game.sys_trans, assign)
-        succ = []
-        for a in bdd.pick_iter(env_moves, care_vars=game.xp_bits):
-            env_next = game.decode_env(a, primed=True)
-            # Keep env' in the support: the rank sets are over env' and sys'.
-            moves = sys_here & bdd.cube(a)
-            r = _least(limit + 1, lambda r: (moves & target[r]) != bdd.false)
-            good = moves & target[r]
-            if good == bdd.false:
+        while queue:
+            i = queue.popleft()
+            node = strategy.nodes[i]
+            assign = game.state_assignment(node.state)
+            mode = node.mode
+            if node.rgrad == 0:
+                mode = next_mode(game, bdd.cube(assign), node.mode)
+            target = ranks[mode].upto_primed
+            # Least-rank successors: a goal state may move anywhere in Z; any
+            # other state never needs more than its own rank.
+            limit = len(target) - 1 if node.rgrad == 0 or mode != node.mode else node.rgrad
+            env_moves = game.restrict(game.env_trans, assign)
+            if env_moves == false:
+                continue  # the environment has no legal move: no successors
+            moves = env_moves & game.restrict(game.sys_trans, assign)
+            good = _least_rank_moves(game, moves, target, limit, env_moves)
+            if good == false:
                 raise AssertionError(
                     f"internal error: no winning move from state {node.state} (mode {mode}) "
-                    f"for env move {env_next}"
+                    "for some env move"
                 )
-            choice = bdd.pick(good, care_vars=game.xp_bits + game.yp_bits)
-            succ.append(env_next + game.decode_sys(choice, primed=True))
-        succ.sort()
-        node.trans = [node_for(s, mode) for s in succ]
+            succ = choose(good, good & known[mode])
+            succ.sort()
+            node.trans = [node_for(s, mode) for s in succ]
+    finally:
+        choose.clear()
+        set_reordering(bdd, reorder)
     return strategy
