@@ -205,6 +205,8 @@ def _join(parts: list[str]) -> str:
 
 def _expected_phrase(expected: set[str], section: str | None, found_header: bool) -> str:
     if "SEMI" in expected and found_header and section:
+        if "RPAR" in expected:
+            return f"')' to close the '(' and ';' to end the {section} section"
         return f"';' to end the {section} section"
     parts: list[str] = []
     if section in _DECL_SECTIONS:
