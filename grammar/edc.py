@@ -10,6 +10,7 @@ gr1c).  Every count and value is checked against the spec's variables.
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 from importlib.resources import files
 from pathlib import Path
@@ -99,9 +100,22 @@ class _Reader:
 
 
 def parse_edc(text: str, spec: Spec, file: str = "<string>") -> EdgeChanges:
-    """Read edge changes for ``spec``; raises ``EdcError`` naming the line."""
+    """Read edge changes for ``spec``; raises ``EdcError`` naming the line.
+
+    Well-formed files take a fast path (:func:`_fast_parse`); anything it does
+    not accept, errors included, goes through the lark parser, which alone
+    writes the diagnostics.
+    """
     if not text.endswith("\n"):
         text += "\n"
+    fast = _fast_parse(text, spec, file)
+    if fast is not None:
+        return fast
+    return _lark_parse(text, spec, file)
+
+
+def _lark_parse(text: str, spec: Spec, file: str) -> EdgeChanges:
+    """The reference parse (lark) of ``text`` (ending in a newline), with diagnostics."""
     try:
         tree = _parser().parse(text)
     except UnexpectedInput as e:
@@ -128,6 +142,88 @@ def parse_edc(text: str, spec: Spec, file: str = "<string>") -> EdgeChanges:
             if first_command is None:
                 first_command = word
             changes.append(reader.command(word, toks))
+    return EdgeChanges(tuple(neighbourhood), tuple(changes), file)
+
+
+# One line of a well-formed file, in the grammar's own tokens (edc.lark):
+# blanks, then an INT or a WORD followed by INTs, each separated by blanks,
+# then an optional comment.  Only [ \t\r\f] are blanks (the grammar's
+# %ignore), so ``str.split`` on an accepted line yields exactly its tokens.
+_BLANK = r"[ \t\r\f]"
+_LINE = (
+    rf"{_BLANK}*(?:(?:-?[0-9]+|[A-Za-z_][A-Za-z0-9_]*)(?:{_BLANK}+-?[0-9]+)*{_BLANK}*)?(?:#[^\n]*)?"
+)
+_WELL_FORMED = re.compile(rf"(?:{_LINE}\n)*", re.ASCII)
+
+
+@lru_cache(maxsize=32)
+def _value_table(variables: tuple[Variable, ...]) -> list[dict[str, int]] | None:
+    """Per variable, its domain values by their canonical decimal spelling."""
+    if sum(v.high - v.low + 1 for v in variables) > 1 << 16:
+        return None
+    return [{str(x): x for x in range(v.low, v.high + 1)} for v in variables]
+
+
+def _fast_parse(text: str, spec: Spec, file: str) -> EdgeChanges | None:
+    """The parse of a well-formed ``text`` (ending in a newline), or None.
+
+    Lines are split with ``str.split`` and values looked up in per-variable
+    tables of their canonical spellings (``"07"`` or a value outside the
+    domain misses and falls back), so the result equals the lark path's
+    whenever this returns one; None on anything unusual (a syntax error, a
+    wrong count, a value outside its domain, an unknown command, a state
+    after a command, an unusual spelling): the caller then parses with lark,
+    which reports the error exactly as before.
+    """
+    if _WELL_FORMED.fullmatch(text) is None:
+        return None
+    allv = spec.variables
+    tables = _value_table(allv)
+    if tables is None:
+        return None
+    n, ne = len(allv), len(spec.env_vars)
+    env_tables, sys_tables = tables[:ne], tables[ne:]
+    neighbourhood: list[tuple[int, ...]] = []
+    changes: list[EdgeChange] = []
+    get = dict.get
+    for lineno, line in enumerate(text.split("\n"), 1):
+        hash_at = line.find("#")
+        toks = (line if hash_at < 0 else line[:hash_at]).split()
+        if not toks:
+            continue
+        first = toks[0]
+        if first[0] == "-" or first[0].isdigit():
+            if changes or len(toks) != n:
+                return None
+            neighbourhood.append(tuple(map(get, tables, toks)))
+            continue
+        vals = toks[1:]
+        if first in ("restrict", "relax"):
+            if len(vals) == n + ne:
+                env_move, target_tables = True, env_tables
+            elif len(vals) == 2 * n:
+                env_move, target_tables = False, tables
+            else:
+                return None
+            source: tuple | None = tuple(map(get, tables, vals[:n]))
+            target = tuple(map(get, target_tables, vals[n:]))
+            if None in source:
+                return None
+        elif first in ("blocksys", "blockenv"):
+            env_move = first == "blockenv"
+            side = env_tables if env_move else sys_tables
+            if len(vals) != len(side):
+                return None
+            source, target = None, tuple(map(get, side, vals))
+        else:
+            return None
+        if None in target:
+            return None
+        column = len(line) - len(line.lstrip(" \t\r\f")) + 1
+        changes.append(EdgeChange(first, source, target, env_move, Pos(file, lineno, column)))
+    for s in neighbourhood:
+        if None in s:
+            return None
     return EdgeChanges(tuple(neighbourhood), tuple(changes), file)
 
 
