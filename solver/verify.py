@@ -35,16 +35,22 @@
    often or eventually avoids some env goal".
 
 Loops run over automaton nodes and edges only, never over the state space.
+
+``verify_local`` is the incremental variant used after a patch: the same
+checks (shared code, ``_Checker``) on the nodes and edges the patch can
+have changed; its docstring states the precondition and why it suffices.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Iterable
 
 import networkx as nx
 
 from gr1patch.grammar.ast import InitMode
+
+from gr1patch.compiler.bdd import and_exists
 
 from .automaton import Strategy
 
@@ -189,6 +195,363 @@ def _between(p: int, q: int, n: int) -> list[int]:
     return list(range(p + 1, n)) + list(range(0, q))
 
 
+class _GoalTable:
+    """``state |= u`` for a BDD ``u`` over current-state bits, cached by the
+    values of the variables in ``u``'s support (goals read few variables, so
+    a handful of BDD evaluations serve every node)."""
+
+    def __init__(self, game: Any, u: Any):
+        support = game.bdd.support(u)
+        self.game = game
+        self.u = u
+        self.index = [k for k, v in enumerate(game.variables) if any(b in support for b in v.bits)]
+        self.support = support
+        self.cache: dict[tuple[int, ...], bool] = {}
+
+    def __call__(self, state: tuple[int, ...]) -> bool:
+        key = tuple(state[k] for k in self.index)
+        r = self.cache.get(key)
+        if r is None:
+            full = self.game.state_assignment(state)
+            part = {b: x for b, x in full.items() if b in self.support}
+            r = self.cache[key] = self.game.bdd.let(part, self.u) == self.game.bdd.true
+        return r
+
+
+class _Checker:
+    """The per-node and per-edge checks of ``verify``, callable on any subset.
+
+    ``verify`` runs every check on every node; ``verify_local`` runs them on
+    the nodes and edges a patch touched.  Both report into one VerifyResult.
+    """
+
+    def __init__(self, game: Any, strategy: Strategy, init: InitMode, annotation: bool):
+        self.game = game
+        self.strategy = strategy
+        self.nodes = strategy.nodes
+        self.init = init
+        self.annotation = annotation
+        nodes = strategy.nodes
+        self.res = VerifyResult(
+            nodes=len(nodes),
+            edges=sum(len(n.trans) for n in nodes),
+            initial=sum(1 for n in nodes if n.initial),
+            annotation=annotation,
+            init=init,
+        )
+        self.names = [v.name for v in game.variables]
+        self.good = [True] * len(nodes)  # state well-formed (set by ``domains``)
+        self.succs: list[list[int]] = []
+        self._assignment: dict[int, dict] = {}
+        self._sys_tables = [_GoalTable(game, g) for g in game.sys_goals]
+        self._env_tables = [_GoalTable(game, g) for g in game.env_goals]
+        self._sat_sys: dict[int, list[bool]] = {}
+        self._sat_env: dict[int, list[bool]] = {}
+        self.n_goals = len(game.sys_goals)
+
+    # -- helpers ------------------------------------------------------------
+    def named(self, state) -> dict[str, int]:
+        return dict(zip(self.names, state))
+
+    def assignment(self, i: int) -> dict:
+        a = self._assignment.get(i)
+        if a is None:
+            a = self._assignment[i] = self.game.state_assignment(self.nodes[i].state)
+        return a
+
+    def holds(self, i: int, u) -> bool:
+        return self.game.bdd.let(self.assignment(i), u) == self.game.bdd.true
+
+    def sat_sys(self, i: int) -> list[bool]:
+        s = self._sat_sys.get(i)
+        if s is None:
+            st = self.nodes[i].state
+            s = self._sat_sys[i] = [t(st) for t in self._sys_tables]
+        return s
+
+    def sat_env(self, i: int) -> list[bool]:
+        s = self._sat_env.get(i)
+        if s is None:
+            st = self.nodes[i].state
+            s = self._sat_env[i] = [t(st) for t in self._env_tables]
+        return s
+
+    def in_range(self, i: int) -> bool:
+        node = self.nodes[i]
+        return (isinstance(node.mode, int) and 0 <= node.mode < self.n_goals
+                and isinstance(node.rgrad, int) and node.rgrad >= 0)
+
+    # -- 1. variables, domains, edges --------------------------------------
+    def variables(self) -> bool:
+        """False when the variables differ (states cannot be interpreted)."""
+        res, strategy = self.res, self.strategy
+        res.checks.append("variables")
+        env_decl, sys_decl = _spec_variables(self.game)
+        have_env = [(n, None if d is None else tuple(d)) for n, d in strategy.env]
+        have_sys = [(n, None if d is None else tuple(d)) for n, d in strategy.sys]
+        if have_env != env_decl or have_sys != sys_decl:
+            def show(decls):
+                return ", ".join(n if d is None else f"{n} [{d[0]},{d[1]}]" for n, d in decls) or "none"
+
+            res.add(
+                "variables",
+                f"strategy ENV: {show(have_env)}; SYS: {show(have_sys)}; "
+                f"specification ENV: {show(env_decl)}; SYS: {show(sys_decl)}",
+            )
+            return False
+        return True
+
+    def domains(self, which: Iterable[int]) -> None:
+        res, nodes, names = self.res, self.nodes, self.names
+        res.checks.append("domains")
+        for i in which:
+            st = nodes[i].state
+            if len(st) != len(names):
+                self.good[i] = False
+                res.add("domain", f"state has {len(st)} values, expected {len(names)}", [i])
+                continue
+            bad = [
+                f"{v.name}={x} not in [{v.low},{v.high}]"
+                for v, x in zip(self.game.variables, st)
+                if isinstance(x, bool) or not isinstance(x, int) or not v.low <= x <= v.high
+            ]
+            if bad:
+                self.good[i] = False
+                res.add("domain", "; ".join(bad), [i], [self.named(st)])
+
+    def edges(self) -> None:
+        """Successor ids that are nodes (every node: no BDD work)."""
+        nodes, n = self.nodes, len(self.nodes)
+        for i, node in enumerate(nodes):
+            for j in node.trans:
+                if not (isinstance(j, int) and 0 <= j < n):
+                    self.res.add("edge", f"successor {j!r} is not a node (0..{n - 1})", [i])
+        self.succs = [[j for j in node.trans if isinstance(j, int) and 0 <= j < n] for node in nodes]
+
+    def initial_nodes(self) -> list[int]:
+        return [i for i, n in enumerate(self.nodes) if n.initial and self.good[i]]
+
+    # -- 2. initial coverage ------------------------------------------------
+    def initial(self) -> None:
+        res, game, nodes, init = self.res, self.game, self.nodes, self.init
+        bdd, named, holds = game.bdd, self.named, self.holds
+        res.checks.append(f"initial ({init.value})")
+        initial_nodes = self.initial_nodes()
+        spec = game.spec
+        if init is InitMode.ALL_ENV_EXIST_SYS_INIT:
+            cond = game.env_init & game.sys_init
+            covered = bdd.false
+            for i in initial_nodes:
+                if holds(i, cond):
+                    covered |= game.state_cube(nodes[i].state)
+                else:
+                    res.add("initial", "initial node's state violates ENVINIT & SYSINIT",
+                            [i], [named(nodes[i].state)])
+            missing = game.env_init & ~bdd.exist(game.y_bits, covered)
+            _report_missing_init(
+                res, game, missing, game.x_bits, game.decode_env,
+                [v.name for v in game.env_vars],
+                "no initial node with this env valuation (satisfying ENVINIT) and a state satisfying SYSINIT",
+            )
+        elif init is InitMode.ALL_INIT or spec.sys_init is None or spec.env_init is not None:
+            cond = game.env_init & game.sys_init & game.care
+            covered = bdd.false
+            for i in initial_nodes:
+                if holds(i, cond):
+                    covered |= game.state_cube(nodes[i].state)
+                else:
+                    res.add("initial", "initial node's state violates ENVINIT & SYSINIT",
+                            [i], [named(nodes[i].state)])
+            missing = cond & ~covered
+            _report_missing_init(
+                res, game, missing, game.x_bits + game.y_bits, game.decode, self.names,
+                "state satisfying ENVINIT & SYSINIT that is no initial node's state",
+            )
+        else:  # ONE_SIDE_INIT with a SYSINIT: the system picks one state
+            cond = game.env_init & game.sys_init & game.care
+            ok = [i for i in initial_nodes if holds(i, cond)]
+            for i in initial_nodes:
+                if i not in ok:
+                    res.add("initial", "initial node's state violates SYSINIT",
+                            [i], [named(nodes[i].state)])
+            if not ok and cond != bdd.false:
+                res.add("initial", "no initial node satisfies SYSINIT (ONE_SIDE_INIT)")
+
+    # -- 3. strategy: successors cover env moves, and are legal --------------
+    def moves(self, which: Iterable[int]) -> None:
+        res, game, nodes, named = self.res, self.game, self.nodes, self.named
+        bdd = game.bdd
+        res.checks.append("strategy")
+        for i in which:
+            if not self.good[i]:
+                continue
+            node = nodes[i]
+            a = self.assignment(i)
+            allowed_env = bdd.let(a, game.env_trans)  # over env' bits
+            sys_ok = bdd.let(a, game.sys_trans)  # over env', sys' bits
+            legal = allowed_env & sys_ok
+            targets = [j for j in self.succs[i] if self.good[j]]
+            s = bdd.false
+            for j in targets:
+                s |= game.state_cube(nodes[j].state, primed=True)
+            missing = allowed_env & ~bdd.exist(game.yp_bits, s)
+            if missing != bdd.false:
+                env_names = [v.name for v in game.env_vars]
+                examples = []
+                for m in bdd.pick_iter(missing, care_vars=game.xp_bits):
+                    examples.append(_fmt_state(dict(zip(env_names, game.decode_env(m, primed=True)))))
+                    if len(examples) == 3:
+                        break
+                total = int(round(bdd.count(missing, nvars=len(game.xp_bits)))) if game.xp_bits else 1
+                more = f" (and {total - len(examples)} more)" if total > len(examples) else ""
+                res.add(
+                    "missing-move",
+                    f"from {_fmt_state(named(node.state))}, {total} env move(s) allowed by ENVTRANS "
+                    f"have no successor: {', '.join(examples)}{more}",
+                    [i], [named(node.state)],
+                )
+            if s & ~legal != bdd.false:
+                for j in targets:
+                    c = game.state_cube(nodes[j].state, primed=True)
+                    if c & ~allowed_env != bdd.false:
+                        res.add("illegal-env",
+                                f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
+                                "ENVTRANS does not allow this env move",
+                                [i, j], [named(node.state), named(nodes[j].state)])
+                    elif c & ~sys_ok != bdd.false:
+                        res.add("illegal-sys",
+                                f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
+                                "SYSTRANS does not allow this move",
+                                [i, j], [named(node.state), named(nodes[j].state)])
+
+    # -- 4. Definition 1 ------------------------------------------------------
+    def annotation_range(self, which: Iterable[int]) -> None:
+        res, nodes, n_goals = self.res, self.nodes, self.n_goals
+        res.checks.append("annotation (Definition 1)")
+        for i in which:
+            node = nodes[i]
+            problems = []
+            if not (isinstance(node.mode, int) and 0 <= node.mode < n_goals):
+                problems.append(f"mode {node.mode} not in 0..{n_goals - 1}")
+            if not (isinstance(node.rgrad, int) and node.rgrad >= 0):
+                problems.append(f"rgrad {node.rgrad} is not a non-negative integer")
+            if problems:
+                res.add("annotation-range", "; ".join(problems), [i],
+                        [self.named(node.state)] if self.good[i] else [])
+
+    def annotation_goal(self, i: int) -> None:
+        """Rule 1 at node ``i``."""
+        if not (self.good[i] and self.in_range(i)):
+            return
+        node = self.nodes[i]
+        at_goal = self.sat_sys(i)[node.mode]
+        if at_goal != (node.rgrad == 0):
+            what = ("satisfies" if at_goal else "does not satisfy")
+            self.res.add("annotation-goal",
+                         f"rgrad {node.rgrad} but the state {what} sys goal {node.mode}",
+                         [i], [self.named(node.state)])
+
+    def annotation_edge(self, i: int, j: int) -> None:
+        """Rules 2 and 3 on the edge ``i -> j``."""
+        if not (self.good[i] and self.in_range(i) and self.good[j] and self.in_range(j)):
+            return
+        res, node, succ = self.res, self.nodes[i], self.nodes[j]
+        states = [self.named(node.state), self.named(succ.state)]
+        if node.rgrad != 0:
+            if succ.mode != node.mode:
+                res.add("annotation-mode",
+                        f"rgrad {node.rgrad} > 0 but mode {node.mode} -> {succ.mode}",
+                        [i, j], states)
+                return
+            blocked = any(not a and not b for a, b in zip(self.sat_env(i), self.sat_env(j)))
+            if not blocked and not node.rgrad > succ.rgrad:
+                res.add("annotation-progress",
+                        f"rgrad {node.rgrad} -> {succ.rgrad} and no env goal "
+                        "violated at both ends",
+                        [i, j], states)
+        else:
+            sat = self.sat_sys(i)
+            unmet = [r for r in _between(node.mode, succ.mode, self.n_goals) if not sat[r]]
+            if unmet:
+                res.add("annotation-advance",
+                        f"mode {node.mode} -> {succ.mode} skips sys goal(s) "
+                        f"{', '.join(map(str, unmet))} that the state does not satisfy",
+                        [i, j], states)
+
+    # -- 5. the GR(1) objective on the automaton graph ----------------------
+    def reachable(self) -> set[int]:
+        """Nodes reachable from the (well-formed) initial nodes."""
+        reach: set[int] = set()
+        stack = [i for i in self.initial_nodes()]
+        reach.update(stack)
+        good, succs = self.good, self.succs
+        while stack:
+            i = stack.pop()
+            for j in succs[i]:
+                if good[j] and j not in reach:
+                    reach.add(j)
+                    stack.append(j)
+        return reach
+
+    def objective(self, reach: set[int], sources: set[int] | None = None) -> int:
+        """Bad SCCs in ``reach``; with ``sources``, only those through a cycle
+        that meets ``sources`` (nodes on a ~goal path from a source back to a
+        source).  Returns the number of nodes whose SCCs were computed."""
+        res, nodes, good, succs = self.res, self.nodes, self.good, self.succs
+        res.checks.append("objective")
+        n_env = len(self.game.env_goals)
+        examined = 0
+        for goal in range(self.n_goals):
+            def free(v: int) -> bool:
+                return v in reach and not self.sat_sys(v)[goal]
+
+            if sources is None:
+                keep = [v for v in reach if not self.sat_sys(v)[goal]]
+            else:
+                # forward from the sources, then backward to them, inside ~goal
+                fwd = {v for v in sources if free(v)}
+                stack = list(fwd)
+                preds: dict[int, list[int]] = {}
+                while stack:
+                    v = stack.pop()
+                    for w in succs[v]:
+                        if not good[w]:
+                            continue
+                        if w not in fwd:
+                            if not free(w):
+                                continue
+                            fwd.add(w)
+                            stack.append(w)
+                        preds.setdefault(w, []).append(v)
+                back = {v for v in sources if v in fwd}
+                stack = list(back)
+                while stack:
+                    w = stack.pop()
+                    for v in preds.get(w, ()):
+                        if v not in back:
+                            back.add(v)
+                            stack.append(v)
+                keep = sorted(back)
+            examined += len(keep)
+            keep_set = set(keep)
+            g = nx.DiGraph()
+            g.add_nodes_from(keep)
+            g.add_edges_from((i, j) for i in keep for j in succs[i] if j in keep_set)
+            for comp in nx.strongly_connected_components(g):
+                if len(comp) == 1:
+                    (v,) = comp
+                    if not g.has_edge(v, v):
+                        continue
+                if all(any(self.sat_env(v)[j] for v in comp) for j in range(n_env)):
+                    members = sorted(comp)
+                    res.add("objective",
+                            f"a cycle through {len(members)} reachable node(s) never satisfies sys goal "
+                            f"{goal}" + (" yet meets every env goal" if n_env else "")
+                            + " (showing up to 5)",
+                            members[:5], [self.named(nodes[v].state) for v in members[:5]])
+        return examined
+
+
 def verify(
     game: Any,
     strategy: Strategy,
@@ -197,233 +560,281 @@ def verify(
 ) -> VerifyResult:
     """Check ``strategy`` against ``game`` (a compiled spec); see the module docstring."""
     init = InitMode(init) if not isinstance(init, InitMode) else init
-    bdd = game.bdd
-    nodes = strategy.nodes
-    res = VerifyResult(
-        nodes=len(nodes),
-        edges=sum(len(n.trans) for n in nodes),
-        initial=sum(1 for n in nodes if n.initial),
-        annotation=annotation,
-        init=init,
-    )
-    names = [v.name for v in game.variables]
-
-    def named(state) -> dict[str, int]:
-        return dict(zip(names, state))
-
-    # -- 1. variables, domains, edges --------------------------------------
-    res.checks.append("variables")
-    env_decl, sys_decl = _spec_variables(game)
-    have_env = [(n, None if d is None else tuple(d)) for n, d in strategy.env]
-    have_sys = [(n, None if d is None else tuple(d)) for n, d in strategy.sys]
-    if have_env != env_decl or have_sys != sys_decl:
-        def show(decls):
-            return ", ".join(n if d is None else f"{n} [{d[0]},{d[1]}]" for n, d in decls) or "none"
-
-        res.add(
-            "variables",
-            f"strategy ENV: {show(have_env)}; SYS: {show(have_sys)}; "
-            f"specification ENV: {show(env_decl)}; SYS: {show(sys_decl)}",
-        )
-        return res  # states cannot be interpreted
-
-    res.checks.append("domains")
-    good = [True] * len(nodes)
-    for i, node in enumerate(nodes):
-        st = node.state
-        if len(st) != len(names):
-            good[i] = False
-            res.add("domain", f"state has {len(st)} values, expected {len(names)}", [i])
-            continue
-        bad = [
-            f"{v.name}={x} not in [{v.low},{v.high}]"
-            for v, x in zip(game.variables, st)
-            if isinstance(x, bool) or not isinstance(x, int) or not v.low <= x <= v.high
-        ]
-        if bad:
-            good[i] = False
-            res.add("domain", "; ".join(bad), [i], [named(st)])
-    for i, node in enumerate(nodes):
-        for j in node.trans:
-            if not (isinstance(j, int) and 0 <= j < len(nodes)):
-                res.add("edge", f"successor {j!r} is not a node (0..{len(nodes) - 1})", [i])
-    succs = [
-        [j for j in node.trans if isinstance(j, int) and 0 <= j < len(nodes)] for node in nodes
-    ]
-
-    # Per-node BDD constants, valid nodes only.
-    assignment = {i: game.state_assignment(nodes[i].state) for i in range(len(nodes)) if good[i]}
-
-    def holds(i: int, u) -> bool:
-        return bdd.let(assignment[i], u) == bdd.true
-
-    # -- 2. initial coverage ------------------------------------------------
-    res.checks.append(f"initial ({init.value})")
-    initial_nodes = [i for i, n in enumerate(nodes) if n.initial and good[i]]
-    spec = game.spec
-    if init is InitMode.ALL_ENV_EXIST_SYS_INIT:
-        cond = game.env_init & game.sys_init
-        covered = bdd.false
-        for i in initial_nodes:
-            if holds(i, cond):
-                covered |= game.state_cube(nodes[i].state)
-            else:
-                res.add("initial", "initial node's state violates ENVINIT & SYSINIT",
-                        [i], [named(nodes[i].state)])
-        missing = game.env_init & ~bdd.exist(game.y_bits, covered)
-        _report_missing_init(
-            res, game, missing, game.x_bits, game.decode_env,
-            [v.name for v in game.env_vars],
-            "no initial node with this env valuation (satisfying ENVINIT) and a state satisfying SYSINIT",
-        )
-    elif init is InitMode.ALL_INIT or spec.sys_init is None or spec.env_init is not None:
-        cond = game.env_init & game.sys_init & game.care
-        covered = bdd.false
-        for i in initial_nodes:
-            if holds(i, cond):
-                covered |= game.state_cube(nodes[i].state)
-            else:
-                res.add("initial", "initial node's state violates ENVINIT & SYSINIT",
-                        [i], [named(nodes[i].state)])
-        missing = cond & ~covered
-        _report_missing_init(
-            res, game, missing, game.x_bits + game.y_bits, game.decode, names,
-            "state satisfying ENVINIT & SYSINIT that is no initial node's state",
-        )
-    else:  # ONE_SIDE_INIT with a SYSINIT: the system picks one state
-        cond = game.env_init & game.sys_init & game.care
-        ok = [i for i in initial_nodes if holds(i, cond)]
-        for i in initial_nodes:
-            if i not in ok:
-                res.add("initial", "initial node's state violates SYSINIT",
-                        [i], [named(nodes[i].state)])
-        if not ok and cond != bdd.false:
-            res.add("initial", "no initial node satisfies SYSINIT (ONE_SIDE_INIT)")
-
-    # -- 3. strategy: successors cover env moves, and are legal --------------
-    res.checks.append("strategy")
-    for i, node in enumerate(nodes):
-        if not good[i]:
-            continue
-        a = assignment[i]
-        allowed_env = bdd.let(a, game.env_trans)  # over env' bits
-        sys_ok = bdd.let(a, game.sys_trans)  # over env', sys' bits
-        legal = allowed_env & sys_ok
-        targets = [j for j in succs[i] if good[j]]
-        s = bdd.false
-        for j in targets:
-            s |= game.state_cube(nodes[j].state, primed=True)
-        missing = allowed_env & ~bdd.exist(game.yp_bits, s)
-        if missing != bdd.false:
-            env_names = [v.name for v in game.env_vars]
-            examples = []
-            for m in bdd.pick_iter(missing, care_vars=game.xp_bits):
-                examples.append(_fmt_state(dict(zip(env_names, game.decode_env(m, primed=True)))))
-                if len(examples) == 3:
-                    break
-            total = int(round(bdd.count(missing, nvars=len(game.xp_bits)))) if game.xp_bits else 1
-            more = f" (and {total - len(examples)} more)" if total > len(examples) else ""
-            res.add(
-                "missing-move",
-                f"from {_fmt_state(named(node.state))}, {total} env move(s) allowed by ENVTRANS "
-                f"have no successor: {', '.join(examples)}{more}",
-                [i], [named(node.state)],
-            )
-        if s & ~legal != bdd.false:
-            for j in targets:
-                c = game.state_cube(nodes[j].state, primed=True)
-                if c & ~allowed_env != bdd.false:
-                    res.add("illegal-env",
-                            f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
-                            "ENVTRANS does not allow this env move",
-                            [i, j], [named(node.state), named(nodes[j].state)])
-                elif c & ~sys_ok != bdd.false:
-                    res.add("illegal-sys",
-                            f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
-                            "SYSTRANS does not allow this move",
-                            [i, j], [named(node.state), named(nodes[j].state)])
-
-    # Goal satisfaction per node (used by the annotation and objective checks).
-    n_goals = len(game.sys_goals)
-    sat_sys = {i: [holds(i, g) for g in game.sys_goals] for i in assignment}
-    sat_env = {i: [holds(i, g) for g in game.env_goals] for i in assignment}
-
-    # -- 4. Definition 1 ------------------------------------------------------
+    c = _Checker(game, strategy, init, annotation)
+    if not c.variables():
+        return c.res  # states cannot be interpreted
+    everything = range(len(strategy.nodes))
+    c.domains(everything)
+    c.edges()
+    c.initial()
+    c.moves(everything)
     if annotation:
-        res.checks.append("annotation (Definition 1)")
-        in_range = [False] * len(nodes)
-        for i, node in enumerate(nodes):
-            problems = []
-            if not (isinstance(node.mode, int) and 0 <= node.mode < n_goals):
-                problems.append(f"mode {node.mode} not in 0..{n_goals - 1}")
-            if not (isinstance(node.rgrad, int) and node.rgrad >= 0):
-                problems.append(f"rgrad {node.rgrad} is not a non-negative integer")
-            if problems:
-                res.add("annotation-range", "; ".join(problems), [i],
-                        [named(node.state)] if good[i] else [])
-            else:
-                in_range[i] = True
-        for i, node in enumerate(nodes):
-            if not (good[i] and in_range[i]):
-                continue
-            at_goal = sat_sys[i][node.mode]
-            if at_goal != (node.rgrad == 0):
-                what = ("satisfies" if at_goal else "does not satisfy")
-                res.add("annotation-goal",
-                        f"rgrad {node.rgrad} but the state {what} sys goal {node.mode}",
-                        [i], [named(node.state)])
-            for j in succs[i]:
-                if not (good[j] and in_range[j]):
-                    continue
-                succ = nodes[j]
-                states = [named(node.state), named(succ.state)]
-                if node.rgrad != 0:
-                    if succ.mode != node.mode:
-                        res.add("annotation-mode",
-                                f"rgrad {node.rgrad} > 0 but mode {node.mode} -> {succ.mode}",
-                                [i, j], states)
-                        continue
-                    blocked = any(not a and not b for a, b in zip(sat_env[i], sat_env[j]))
-                    if not blocked and not node.rgrad > succ.rgrad:
-                        res.add("annotation-progress",
-                                f"rgrad {node.rgrad} -> {succ.rgrad} and no env goal "
-                                "violated at both ends",
-                                [i, j], states)
-                else:
-                    unmet = [r for r in _between(node.mode, succ.mode, n_goals) if not sat_sys[i][r]]
-                    if unmet:
-                        res.add("annotation-advance",
-                                f"mode {node.mode} -> {succ.mode} skips sys goal(s) "
-                                f"{', '.join(map(str, unmet))} that the state does not satisfy",
-                                [i, j], states)
+        c.annotation_range(everything)
+        for i in everything:
+            c.annotation_goal(i)
+            for j in c.succs[i]:
+                c.annotation_edge(i, j)
+    c.objective(c.reachable())
+    return c.res
 
-    # -- 5. the GR(1) objective on the automaton graph ----------------------
-    res.checks.append("objective")
-    g = nx.DiGraph()
-    g.add_nodes_from(i for i in range(len(nodes)) if good[i])
-    g.add_edges_from((i, j) for i in range(len(nodes)) if good[i] for j in succs[i] if good[j])
-    reach: set[int] = set()
-    for i in initial_nodes:
-        if i not in reach:
-            reach.add(i)
-            reach |= nx.descendants(g, i)
-    n_env = len(game.env_goals)
-    for goal in range(n_goals):
-        keep = [i for i in reach if not sat_sys[i][goal]]
-        sub = g.subgraph(keep)
-        for comp in nx.strongly_connected_components(sub):
-            if len(comp) == 1:
-                (v,) = comp
-                if not sub.has_edge(v, v):
-                    continue
-            if all(any(sat_env[v][j] for v in comp) for j in range(n_env)):
-                members = sorted(comp)
-                res.add("objective",
-                        f"a cycle through {len(members)} reachable node(s) never satisfies sys goal "
-                        f"{goal}" + (" yet meets every env goal" if n_env else "")
-                        + " (showing up to 5)",
-                        members[:5], [named(nodes[v].state) for v in members[:5]])
-    return res
+
+# ---------------------------------------------------------------- incremental
+
+
+def changed_states(original: Any, changed: Any) -> Any:
+    """The states whose outgoing transitions differ between two games (a BDD).
+
+    ``exists env', sys'. (ENVTRANS xor ENVTRANS') | (SYSTRANS xor SYSTRANS')``
+    on the well-formed states.
+    """
+    bdd = original.bdd
+    diff = bdd.apply("xor", original.env_trans, changed.env_trans) | bdd.apply(
+        "xor", original.sys_trans, changed.sys_trans
+    )
+    nxt = original.xp_bits + original.yp_bits
+    return bdd.exist(nxt, diff & original.care_next) & original.care
+
+
+def _local_precondition(original: Any, changed: Any, region: Any) -> tuple[str | None, Any]:
+    """``(None, extra)`` if incremental checking applies, else ``(why, None)``.
+
+    It applies when ``changed`` has the variables, initial conditions and
+    goals of ``original`` and its transitions differ only out of states in
+    ``region`` (N) -- apart from states no node of a valid automaton for
+    ``original`` can carry: neither initial (ENVINIT & SYSINIT) nor the
+    target of any transition of ``original``.  (A ``blocksys`` of a cell
+    also changes the moves out of the obstacle cells, where the robot never
+    is.)  ``extra`` is the set of occupiable changed states outside N; they
+    are re-checked like N when there are few of them.
+    """
+    if original.bdd is not changed.bdd:
+        return "the two games do not share a BDD manager", None
+    if _spec_variables(original) != _spec_variables(changed):
+        return "the games declare different variables", None
+    same = (
+        original.env_init == changed.env_init
+        and original.sys_init == changed.sys_init
+        and original.care == changed.care
+        and len(original.sys_goals) == len(changed.sys_goals)
+        and len(original.env_goals) == len(changed.env_goals)
+        and all(a == b for a, b in zip(original.sys_goals, changed.sys_goals))
+        and all(a == b for a, b in zip(original.env_goals, changed.env_goals))
+    )
+    if not same:
+        return "the changed game has other initial conditions or goals", None
+    bdd = original.bdd
+    outside = changed_states(original, changed) & ~region
+    if outside == bdd.false:
+        return None, outside
+    # Occupiable: initial, or entered by some transition of the original game.
+    entered = original.unprime(
+        and_exists(bdd, original.env_trans & original.prime(outside), original.sys_trans,
+                   original.x_bits + original.y_bits)
+    )
+    extra = outside & (entered | (original.env_init & original.sys_init))
+    return None, extra
+
+
+def _key(node) -> tuple:
+    return (tuple(node.state), node.mode)
+
+
+def verify_local(
+    changed_game: Any,
+    old_strategy: Strategy | None,
+    new_strategy: Strategy,
+    region: Any,
+    touched_nodes: Iterable[int] = (),
+    init: InitMode | str = InitMode.ALL_ENV_EXIST_SYS_INIT,
+    annotation: bool = True,
+    original_game: Any = None,
+) -> VerifyResult:
+    """Incremental ``verify`` of ``new_strategy`` for ``changed_game`` after a patch.
+
+    Preconditions (the caller's): ``old_strategy`` passed ``verify`` (with
+    the same ``annotation``) for ``original_game``; ``region`` is a BDD of
+    states containing the neighbourhood N of the change (the ``.edc``'s N
+    suffices; the grown N is fine too).  Checked here, symbolically
+    (``_local_precondition``): the two games share variables, initial
+    conditions and goals, and their transition relations differ only on
+    transitions *out of* states in N -- or out of states outside N that no
+    node of a valid automaton can carry (neither initial nor entered by any
+    transition of the original game: a ``blocksys`` of a cell also changes
+    the moves out of obstacle cells, where the robot never is).  Occupiable
+    changed states outside N, when there are at most as many as nodes, are
+    re-checked as if they were in N.  ``.edc`` files meet this when every
+    changed edge starts in N (``restrict``/``relax`` with S1 in N,
+    ``blocksys``/``blockenv`` of a value entered only from N).  Otherwise,
+    or without ``old_strategy``/``original_game``, the full ``verify`` runs
+    and ``checks[0]`` says why.
+
+    What is re-checked (the same per-node and per-edge checks as ``verify``,
+    shared code): nodes are matched to old nodes by their (state, mode) key
+    (unique in both automata); a new node is *touched* if it is unmatched,
+    its state lies in N, it is listed in ``touched_nodes``, or it differs
+    from its old node in successor keys, initial flag, or ``rgrad == 0``,
+    or its old node was unreachable.  Then:
+
+    - domains, env-move coverage / legality and Definition 1 item 1 on the
+      touched nodes; item 2/3 on the edges out of touched nodes and on every
+      other edge whose ``rgrad`` order (<, =, >) differs from the old edge's
+      (a patch rescales a mode's ranks: an order-preserving renumbering
+      keeps every comparison, so those edges keep their verdict);
+    - initial coverage if the set of initial states changed;
+    - the SCC objective on the nodes lying on a (goal-free) cycle through a
+      touched node, found by a forward and a backward search from them.
+
+    Why that suffices: an untouched node has the same state, mode, successor
+    states and annotation (up to order) as a node of the old automaton, its
+    state is outside N so ENVTRANS/SYSTRANS out of it are the original ones
+    (precondition), and goals are unchanged; the strategy check and
+    Definition 1 are per node / per edge and read only these, so they keep
+    the old (passing) verdict.  A bad cycle made only of untouched nodes
+    would be a cycle of the old automaton with the same goal labels,
+    reachable there (unreachable old nodes count as touched), which the old
+    ``verify`` excluded; so every bad cycle meets a touched node.  The cost
+    is the BDD work on the touched nodes plus O(nodes + edges) of Python
+    dictionary and list work for the matching; the SCC search (networkx,
+    O(nodes + edges) of the part searched) only sees the cycles through
+    touched nodes, so it stays proportional to the patch when the goals cut
+    the automaton's cycles.
+    """
+    init = InitMode(init) if not isinstance(init, InitMode) else init
+    why = None
+    if old_strategy is None:
+        why = "no old strategy given"
+    elif original_game is None:
+        why = "no original game given"
+    else:
+        why, extra = _local_precondition(original_game, changed_game, region)
+        if why is None and extra != changed_game.false and changed_game.count(extra) > len(new_strategy.nodes):
+            n = changed_game.count(extra)
+            why = (f"the changes alter transitions out of {n} occupiable state(s) outside N "
+                   f"(more than the {len(new_strategy.nodes)} nodes)")
+        if why is None and (old_strategy.env != new_strategy.env or old_strategy.sys != new_strategy.sys):
+            why = "the old and new strategies declare different variables"
+    if why is not None:
+        res = verify(changed_game, new_strategy, init=init, annotation=annotation)
+        res.checks.insert(0, f"full (incremental not applicable: {why})")
+        return res
+
+    game = changed_game
+    c = _Checker(game, new_strategy, init, annotation)
+    if not c.variables():
+        return c.res
+    new, old = new_strategy.nodes, old_strategy.nodes
+    n_old = len(old)
+
+    # Match new nodes to old ones by a (state, mode) key unique on both sides.
+    old_by_key: dict[tuple, int] = {}
+    dup_old: set[tuple] = set()
+    for u, node in enumerate(old):
+        k = _key(node)
+        if k in old_by_key:
+            dup_old.add(k)
+        old_by_key[k] = u
+    new_by_key: dict[tuple, int] = {}
+    dup_new: set[tuple] = set()
+    for v, node in enumerate(new):
+        k = _key(node)
+        if k in new_by_key:
+            dup_new.add(k)
+        new_by_key[k] = v
+    match: list[int | None] = []
+    for node in new:
+        k = _key(node)
+        match.append(None if k in dup_old or k in dup_new else old_by_key.get(k))
+
+    old_succs = [[j for j in n.trans if isinstance(j, int) and 0 <= j < n_old] for n in old]
+    old_reach: set[int] = {u for u, n in enumerate(old) if n.initial}
+    stack = list(old_reach)
+    while stack:
+        u = stack.pop()
+        for x in old_succs[u]:
+            if x not in old_reach:
+                old_reach.add(x)
+                stack.append(x)
+
+    c.edges()
+    in_region = set(_nodes_in(game, region, new_strategy))
+    touched = set(in_region)
+    touched.update(_nodes_in(game, extra, new_strategy))
+    touched.update(v for v in touched_nodes if 0 <= v < len(new))
+    for v, node in enumerate(new):
+        if v in touched:
+            continue
+        u = match[v]
+        if u is None or u not in old_reach:
+            touched.add(v)
+            continue
+        o = old[u]
+        if (
+            o.initial != node.initial
+            or (o.rgrad == 0) != (node.rgrad == 0)
+            or len(c.succs[v]) != len(node.trans)
+            or sorted(_key(new[w]) for w in c.succs[v]) != sorted(_key(old[x]) for x in old_succs[u])
+        ):
+            touched.add(v)
+    order = sorted(touched)
+
+    c.domains(order)
+    old_init = {tuple(n.state) for n in old if n.initial}
+    new_init = {tuple(new[i].state) for i in c.initial_nodes()}
+    if old_init != new_init or any(not c.good[i] for i, n in enumerate(new) if n.initial):
+        c.initial()
+    c.moves(order)
+    edges_checked = 0
+    if annotation:
+        c.annotation_range(range(len(new)))  # plain integer tests
+        for v in order:
+            c.annotation_goal(v)
+            for w in c.succs[v]:
+                c.annotation_edge(v, w)
+                edges_checked += 1
+        for v, node in enumerate(new):
+            if v in touched:
+                continue
+            o = old[match[v]]  # untouched: matched
+            for w in c.succs[v]:
+                x = match[w]
+                ow = old[x] if x is not None else None
+                if ow is None or _cmp(node.rgrad, new[w].rgrad) != _cmp(o.rgrad, ow.rgrad):
+                    c.annotation_edge(v, w)
+                    edges_checked += 1
+    reach = c.reachable()
+    examined = c.objective(reach, sources={v for v in touched if v in reach})
+    c.res.checks.insert(
+        0,
+        f"incremental: {len(touched)} of {len(new)} node(s) re-checked "
+        f"({len(in_region)} in N), {edges_checked} edge(s), objective on {examined} node-goal pair(s)",
+    )
+    return c.res
+
+
+def _cmp(a, b) -> int:
+    return (a > b) - (a < b)
+
+
+def _nodes_in(game: Any, u: Any, strategy: Strategy) -> list[int]:
+    """Nodes whose state lies in the set ``u`` (enumerating the smaller side)."""
+    if u == game.false:
+        return []
+    if game.count(u) <= len(strategy.nodes):
+        by_state: dict[tuple, list[int]] = {}
+        for i, n in enumerate(strategy.nodes):
+            by_state.setdefault(tuple(n.state), []).append(i)
+        out: list[int] = []
+        for s in game.states(u):
+            out.extend(by_state.get(s, ()))
+        return sorted(out)
+    return [
+        i
+        for i, n in enumerate(strategy.nodes)
+        if len(n.state) == len(game.variables)
+        and all(isinstance(x, int) and not isinstance(x, bool) and v.low <= x <= v.high
+                for v, x in zip(game.variables, n.state))
+        and game.restrict(u, game.state_assignment(n.state)) == game.true
+    ]
 
 
 def _report_missing_init(res, game, missing, care_vars, decode, var_names, message) -> None:

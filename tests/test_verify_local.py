@@ -1,0 +1,188 @@
+"""Incremental verification after a patch (solver.verify.verify_local):
+good patches accepted with only part of the automaton re-checked,
+mutations inside and outside N caught, rank rescaling accepted, and a
+change outside N (or a missing old strategy) falls back to the full verify."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_edc, parse_spec
+from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
+from gr1patch.solver.patch import patch
+from gr1patch.solver.synth import synthesize
+from gr1patch.solver.automaton import Node, Strategy
+from gr1patch.solver.verify import _local_precondition, changed_states, verify, verify_local
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
+SPEC = EXAMPLES / "gridworld.spc"
+EDC = EXAMPLES / "gridworld-block.edc"
+
+
+@pytest.fixture(scope="module")
+def patched():
+    spec = parse_spec(SPEC.read_text(), str(SPEC))
+    game = compile_spec(spec)
+    old = synthesize(game).strategy
+    changes = parse_edc(EDC.read_text(), spec, str(EDC))
+    new, changed, _ = patch(game, old, changes, check=False)
+    region = neighbourhood_bdd(game, changes) & game.care
+    return game, changed, old, new, region
+
+
+def local(p, new=None, **kw):
+    game, changed, old, new0, region = p
+    return verify_local(changed, old, new if new is not None else new0, region, original_game=game, **kw)
+
+
+def in_region(p, strategy):
+    game, _, _, _, region = p
+    return [i for i, n in enumerate(strategy.nodes)
+            if game.restrict(region, game.state_assignment(n.state)) == game.true]
+
+
+def test_good_patch_accepted_incrementally(patched):
+    game, changed, old, new, region = patched
+    assert verify(changed, new).ok
+    r = local(patched)
+    assert r.ok, r.report(new)
+    assert r.checks[0].startswith("incremental:")
+    rechecked = int(r.checks[0].split()[1])
+    assert 0 < rechecked < len(new.nodes)
+
+
+def test_precondition_holds_for_the_edc(patched):
+    """blocksys also changes the moves out of obstacle cells (outside N),
+    but no node can be there: the occupiable changed states lie in N."""
+    game, changed, _, _, region = patched
+    why, extra = _local_precondition(game, changed, region)
+    assert why is None and extra == game.false
+    assert (changed_states(game, changed) & ~region) != game.false
+
+
+def test_unchanged_strategy_accepted_against_itself(patched):
+    game, _, old, _, region = patched
+    r = verify_local(game, old, old, region, original_game=game)
+    assert r.ok and r.checks[0].startswith("incremental:")
+
+
+def test_dropped_successor_inside_n_caught(patched):
+    new = copy.deepcopy(patched[3])
+    v = next(i for i in in_region(patched, new) if len(new.nodes[i].trans) > 1)
+    new.nodes[v].trans.pop()
+    r = local(patched, new)
+    assert not r.ok and "missing-move" in r.kinds()
+    assert r.kinds() <= verify(patched[1], new).kinds()
+
+
+def test_wrong_rgrad_inside_n_caught(patched):
+    new = copy.deepcopy(patched[3])
+    v = next(i for i in in_region(patched, new) if new.nodes[i].rgrad > 0)
+    new.nodes[v].rgrad = 0
+    r = local(patched, new)
+    assert not r.ok and "annotation-goal" in r.kinds()
+
+
+def test_redirected_edge_outside_n_caught(patched):
+    """The diff against the old automaton finds changes outside N too."""
+    new = copy.deepcopy(patched[3])
+    inside = set(in_region(patched, new))
+    v = next(i for i, n in enumerate(new.nodes) if i not in inside and n.rgrad > 1 and n.trans)
+    here = new.nodes[v].state
+    w = next(j for j, n in enumerate(new.nodes)
+             if abs(n.state[2] - here[2]) + abs(n.state[3] - here[3]) > 2)  # a jump
+    new.nodes[v].trans[0] = w
+    r = local(patched, new)
+    assert not r.ok and "illegal-sys" in r.kinds()
+    assert r.kinds() == verify(patched[1], new).kinds()
+
+
+def test_order_preserving_rescaling_accepted_and_order_change_caught(patched):
+    new = copy.deepcopy(patched[3])
+    for n in new.nodes:
+        n.rgrad *= 3  # what Algorithm 2's alpha does
+    r = local(patched, new)
+    assert r.ok, r.report(new)
+    # Raise the rank at the end of an untouched progress edge outside N:
+    # only the order check can see it (successors and zero-ness unchanged).
+    inside = set(in_region(patched, new))
+    changed = patched[1]
+    for v, n in enumerate(new.nodes):
+        if v in inside or n.rgrad == 0:
+            continue
+        for w in n.trans:
+            m = new.nodes[w]
+            if w in inside or m.rgrad == 0 or m.mode != n.mode or m.rgrad >= n.rgrad:
+                continue
+            saved, m.rgrad = m.rgrad, n.rgrad + 1
+            if "annotation-progress" in verify(changed, new).kinds():
+                r = local(patched, new)
+                assert not r.ok and "annotation-progress" in r.kinds()
+                return
+            m.rgrad = saved
+    pytest.fail("no progress edge outside N to break")
+
+
+def test_occupied_changed_states_outside_n_are_rechecked(patched):
+    game, _, old, _, _ = patched
+    # N is one state, but the cell (1, 2) can be entered from its neighbours.
+    changes = parse_edc("0 0 1 1\nblocksys 1 2\n", game.spec, "<edc>")
+    changed = apply_changes(game, changes)
+    region = neighbourhood_bdd(game, changes) & game.care
+    r = verify_local(changed, old, old, region, original_game=game)
+    assert r.checks[0].startswith("incremental:")
+    assert r.kinds() == verify(changed, old).kinds()
+
+
+FREE = """\
+SYS: x [0,7];
+SYSGOAL: []<> x = 0;
+"""
+
+
+def test_change_outside_n_falls_back_to_full_verify():
+    spec = parse_spec(FREE, "<free>")
+    game = compile_spec(spec)
+    old = synthesize(game).strategy
+    changes = parse_edc("0\nblocksys 3\n", spec, "<edc>")  # enterable from every state
+    changed = apply_changes(game, changes)
+    region = neighbourhood_bdd(game, changes)
+    r = verify_local(changed, old, old, region, original_game=game)
+    assert r.checks[0].startswith("full (incremental not applicable: the changes alter transitions")
+    assert r.kinds() == verify(changed, old).kinds()
+
+
+def test_without_old_strategy_full_verify(patched):
+    game, changed, _, new, region = patched
+    r = verify_local(changed, None, new, region, original_game=game)
+    assert r.ok and r.checks[0].startswith("full")
+
+
+LOOP = """\
+SYS: x [0,3];
+SYSINIT: x = 0;
+SYSTRANS: [](x = 0 -> (x' = 1 | x' = 2)) & [](x = 1 -> (x' = 0 | x' = 3))
+& [](x = 2 -> (x' = 1 | x' = 3)) & [](x = 3 -> x' = 0);
+SYSGOAL: []<> x = 3;
+"""
+
+
+def test_objective_through_touched_node_without_annotation():
+    """A cycle avoiding the goal, closed by an edge out of N, is found by the
+    restricted SCC search (with the annotation check off)."""
+    spec = parse_spec(LOOP, "<loop>")
+    game = compile_spec(spec)
+    old = Strategy([], [("x", (0, 3))], [
+        Node((0,), 0, 2, True, [1]), Node((1,), 0, 1, False, [2]), Node((3,), 0, 0, False, [0])])
+    assert verify(game, old).ok
+    changes = parse_edc("1\nrestrict 1 3\n", spec, "<edc>")
+    changed = apply_changes(game, changes)
+    region = neighbourhood_bdd(game, changes)
+    new = Strategy([], [("x", (0, 3))], [Node((0,), 0, 2, True, [1]), Node((1,), 0, 1, False, [0])])
+    r = verify_local(changed, old, new, region, annotation=False, original_game=game)
+    assert r.checks[0].startswith("incremental")
+    assert r.kinds() == {"objective"} == verify(changed, new, annotation=False).kinds()
