@@ -4,59 +4,223 @@ FORMATS.md section 2: ``restrict S1 S2`` removes an edge (``TRANS & !(S1 &
 S2')``), ``relax S1 S2`` adds one (``TRANS | (S1 & S2')``), ``blocksys V``
 and ``blockenv V`` forbid entering V.  The per-conjunct lists are kept in
 step (a relaxed edge is added to every conjunct: ``(/\\ p) | e == /\\ (p | e)``)
-so the patcher can still drop the conjuncts that do not matter on N.
+so the patcher can still drop the conjuncts that do not matter on N.  They
+are kept lazily (:class:`Parts`): a change costs a few BDD operations on the
+whole TRANS, never one per conjunct, so patching a large world stays cheap.
+
+:class:`StateCoder` holds what the patcher needs per manager and variable
+layout (cubes of values and states, enumeration of state sets), cached and
+shared between a game and its changed games.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
-from functools import reduce
-from typing import Any
+from typing import Any, Iterable, Iterator
 
 from gr1patch.compiler import Game
+from gr1patch.compiler.bdd import MintermEnumerator
 from gr1patch.grammar.ast import EdgeChanges
+
+
+class Parts(Sequence):
+    """A TRANS conjunct list of a changed game: ``base`` with every conjunct
+    or-ed with ``relaxed`` (None: not relaxed), then ``extra`` appended.
+
+    Nothing is copied or computed until an item is read.
+    """
+
+    def __init__(self, base: Sequence, relaxed: Any = None, extra: tuple = ()):
+        self.base, self.relaxed, self.extra = base, relaxed, tuple(extra)
+
+    def __len__(self) -> int:
+        return len(self.base) + len(self.extra)
+
+    def __getitem__(self, k):  # type: ignore[override]
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        n = len(self.base)
+        if k < 0:
+            k += len(self)
+        if not 0 <= k < len(self):
+            raise IndexError(k)
+        if k >= n:
+            return self.extra[k - n]
+        p = self.base[k]
+        return p if self.relaxed is None else p | self.relaxed
+
+    def __iter__(self) -> Iterator[Any]:
+        for p in self.base:
+            yield p if self.relaxed is None else p | self.relaxed
+        yield from self.extra
+
+    def relax(self, edge: Any) -> "Parts":
+        """Every conjunct or-ed with ``edge`` (``(/\\ p) | e == /\\ (p | e)``)."""
+        relaxed = edge if self.relaxed is None else self.relaxed | edge
+        return Parts(self.base, relaxed, tuple(p | edge for p in self.extra))
+
+    def append(self, p: Any) -> "Parts":
+        return Parts(self.base, self.relaxed, self.extra + (p,))
+
+
+def _parts(u: Sequence) -> Parts:
+    return u if isinstance(u, Parts) else Parts(u)
+
+
+class StateCoder:
+    """Cubes of values and states, state sets and their enumeration, for one
+    manager and variable layout (shared by a game and its changed games)."""
+
+    MAX_CUBES = 1 << 17
+
+    def __init__(self, game: Game):
+        self.bdd = game.bdd
+        self.true, self.false = game.bdd.true, game.bdd.false
+        self.vars = game.variables
+        self._value: dict[tuple[int, int, bool], Any] = {}
+        self._values: dict[tuple[int, frozenset], Any] = {}
+        self._cubes: dict[tuple[tuple[int, ...], bool], Any] = {}
+        self.cur_bits = game.x_bits + game.y_bits
+        self.next_bits = game.xp_bits + game.yp_bits
+        self.cur_set = set(self.cur_bits)
+        self._enum: MintermEnumerator | None = None
+        # (offset, mask, low) per variable in a code over cur_bits
+        fields, off = [], 0
+        for v in self.vars:
+            fields.append((off, (1 << len(v.bits)) - 1, v.low))
+            off += len(v.bits)
+        self.fields = fields
+
+    def value_cube(self, k: int, value: int, primed: bool = False) -> Any:
+        key = (k, value, primed)
+        u = self._value.get(key)
+        if u is None:
+            v = self.vars[k]
+            code = value - v.low
+            bits = v.pbits if primed else v.bits
+            u = self._value[key] = self.bdd.cube({b: bool((code >> i) & 1) for i, b in enumerate(bits)})
+        return u
+
+    def cube(self, state: tuple[int, ...], primed: bool = False) -> Any:
+        """The minterm of a full state (ENV then SYS values), cached."""
+        key = (state, primed)
+        u = self._cubes.get(key)
+        if u is None:
+            u = self.true
+            for k in range(len(state) - 1, -1, -1):
+                u = self.value_cube(k, state[k], primed) & u
+            if len(self._cubes) >= self.MAX_CUBES:
+                self._cubes.clear()
+            self._cubes[key] = u
+        return u
+
+    def _value_set(self, k: int, values: frozenset) -> Any:
+        key = (k, values)
+        u = self._values.get(key)
+        if u is None:
+            u = self.false
+            for x in values:
+                u = u | self.value_cube(k, x)
+            self._values[key] = u
+        return u
+
+    def states_bdd(self, states: Iterable[tuple[int, ...]]) -> Any:
+        """The set of ``states`` as a BDD, built bottom-up over a trie of the
+        states with equal suffix sets shared (hash-consing): a product such as
+        "9 robot cells x every obstacle position" costs a few BDD operations,
+        not one cube per state."""
+        n = len(self.vars)
+        states = list(states)
+        if not states:
+            return self.false
+        if n == 0:
+            return self.true
+        # level k: prefix of length k -> {value at k: child id}
+        ids: dict[Any, int] = {}
+        bdds: list[Any] = [self.true]
+        level: dict[tuple[int, ...], dict[int, int]] = {}
+        for s in states:
+            level.setdefault(s[:-1], {})[s[-1]] = 0
+        for k in range(n - 1, -1, -1):
+            up: dict[tuple[int, ...], dict[int, int]] = {}
+            for prefix, children in level.items():
+                by_child: dict[int, list[int]] = {}
+                for value, child in children.items():
+                    by_child.setdefault(child, []).append(value)
+                key = (k, frozenset((c, frozenset(vs)) for c, vs in by_child.items()))
+                j = ids.get(key)
+                if j is None:
+                    u = self.false
+                    for c, vs in by_child.items():
+                        u = u | (self._value_set(k, frozenset(vs)) & bdds[c])
+                    j = ids[key] = len(bdds)
+                    bdds.append(u)
+                if k == 0:
+                    return bdds[j]
+                up.setdefault(prefix[:-1], {})[prefix[-1]] = j
+            level = up
+        raise AssertionError("unreachable")
+
+    def states(self, u: Any) -> list[tuple[int, ...]]:
+        """The states of ``u`` (over current bits, inside the domain), unsorted."""
+        if u == self.false:
+            return []
+        if self._enum is None:
+            self._enum = MintermEnumerator(self.bdd, self.cur_bits)
+        fields = self.fields
+        return [tuple(low + ((c >> off) & mask) for off, mask, low in fields) for c in self._enum.codes(u)]
+
+
+def coder(game: Game) -> StateCoder:
+    """The game's StateCoder (created once, shared with its changed games)."""
+    c = game.__dict__.get("_state_coder")
+    if c is None:
+        c = game.__dict__["_state_coder"] = StateCoder(game)
+    return c
 
 
 def neighbourhood_bdd(game: Game, changes: EdgeChanges) -> Any:
     """The neighbourhood N of an .edc file as a set of states."""
-    return reduce(lambda a, s: a | game.state_cube(s), changes.neighbourhood, game.false)
+    return coder(game).states_bdd(changes.neighbourhood)
 
 
 def apply_changes(game: Game, changes: EdgeChanges) -> Game:
     """The modified game phi' (same manager, same goals, changed TRANS)."""
+    c = coder(game)
     env_t, sys_t = game.env_trans, game.sys_trans
-    env_parts, sys_parts = list(game.env_trans_parts), list(game.sys_trans_parts)
-    for c in changes.changes:
-        if c.command in ("restrict", "relax"):
-            src = game.state_cube(c.source)
-            if c.env_move:
-                edge = src & game.env_cube(c.target, primed=True)
+    env_parts, sys_parts = _parts(game.env_trans_parts), _parts(game.sys_trans_parts)
+    for ch in changes.changes:
+        if ch.command in ("restrict", "relax"):
+            src = c.cube(ch.source)
+            if ch.env_move:
+                edge = src & game.env_cube(ch.target, primed=True)
             else:
-                edge = src & game.state_cube(c.target, primed=True)
-            if c.command == "restrict":
-                if c.env_move:
+                edge = src & c.cube(ch.target, primed=True)
+            if ch.command == "restrict":
+                if ch.env_move:
                     env_t &= ~edge
-                    env_parts.append(~edge)
+                    env_parts = env_parts.append(~edge)
                 else:
                     sys_t &= ~edge
-                    sys_parts.append(~edge)
-            elif c.env_move:
+                    sys_parts = sys_parts.append(~edge)
+            elif ch.env_move:
                 env_t |= edge
-                env_parts = [p | edge for p in env_parts]
+                env_parts = env_parts.relax(edge)
             else:
                 sys_t |= edge
-                sys_parts = [p | edge for p in sys_parts]
-        elif c.command == "blocksys":
-            forbidden = game.sys_cube(c.target, primed=True)
+                sys_parts = sys_parts.relax(edge)
+        elif ch.command == "blocksys":
+            forbidden = game.sys_cube(ch.target, primed=True)
             sys_t &= ~forbidden
-            sys_parts.append(~forbidden)
-        elif c.command == "blockenv":
-            forbidden = game.env_cube(c.target, primed=True)
+            sys_parts = sys_parts.append(~forbidden)
+        elif ch.command == "blockenv":
+            forbidden = game.env_cube(ch.target, primed=True)
             env_t &= ~forbidden
-            env_parts.append(~forbidden)
+            env_parts = env_parts.append(~forbidden)
         else:
-            raise ValueError(f"unknown edge change {c.command!r}")
-    return replace(
+            raise ValueError(f"unknown edge change {ch.command!r}")
+    changed = replace(
         game,
         env_trans=env_t,
         sys_trans=sys_t,
@@ -64,3 +228,5 @@ def apply_changes(game: Game, changes: EdgeChanges) -> Game:
         sys_trans_parts=sys_parts,
         timings={},
     )
+    changed.__dict__["_state_coder"] = c
+    return changed

@@ -8,7 +8,7 @@ Names follow the paper so the code can be read against it:
   N), ``Entry^i``, ``m*``, ``Exit^i``, and ``Local(B, N)`` (eq. 7) solved
   with Pre of the modified game phi' restricted to N;
 - the local strategy with its partial reach annotation (Theorem 4) and the
-  merge with the alpha rescaling of RA2 (Algorithm 2).
+  merge with the rescaling of RA2 (Algorithm 2, here additive: see below).
 
 Where we go beyond the paper (each needed on the paper's own experiment,
 where gr1c's patch tool fails on most trials):
@@ -31,32 +31,51 @@ where gr1c's patch tool fails on most trials):
   post-image (in phi') and retries, up to ``max_grow`` steps (None: until
   N stops growing).
 
-The rescaling: with m_* the largest exit rank and l the local rank (0 at
-exits), a replaced node gets ``alpha * m_* + l`` and every kept node of the
-mode ``alpha * RA2``, alpha the least positive integer with
-``alpha * (m* - m_*) > max l`` (line 20 of Algorithm 2).  Edges into an
-entry come from nodes of rank >= m*, so they still decrease; local edges
-decrease or keep a common violated env goal (Theorem 4); edges into an
-exit drop below alpha * m_*.  The result carries a valid reach annotation
+The rescaling (line 20 of Algorithm 2) is done additively: with m_* the
+largest exit rank and L the largest local rank (0 at exits), a replaced node
+gets ``m_* + l`` (1 <= l <= L), and when that does not fit below m*
+(``m_* + L >= m*``) every node of the mode with RA2 >= m* is shifted up by
+``m_* + L + 1 - m*`` (instead of multiplying every RA2 of the mode by alpha:
+the same order, touching only the nodes above the gap).  Edges into an entry
+come from nodes of rank >= m* (shifted with them), so they still decrease;
+local edges decrease or keep a common violated env goal (Theorem 4); edges
+into an exit drop to <= m_*.  The result carries a valid reach annotation
 and can be patched again.
+
+Cost.  Everything the patch step does is proportional to N and to the
+touched part of the automaton, not to the world: N's BDD is built from the
+.edc states by hash-consing (:meth:`StateCoder.states_bdd`); the local game
+is phi''s TRANS conjoined with N (``TRANS & N`` equals the conjunction of the
+conjuncts not trivially true on N, restricted to N, and is one BDD
+operation; the conjunct counts of the report are computed only when read);
+node lookups go through an index (state -> nodes, predecessors) that
+:class:`PatchSession` keeps across patches; the merge edits the node list in
+place: a replaced node's id is reused by the new node of the same (state,
+mode), new nodes are appended, edges are redirected only where needed, and
+nodes that became unreachable are found by reference counting from the
+removed ones plus a backward search towards an initial node (a full forward
+sweep only when that search runs over its budget); freed ids are refilled
+from the end so the ids stay 0..N-1.
 """
 
 from __future__ import annotations
 
+import heapq
 import time
 from collections import deque
-from dataclasses import dataclass, field, replace
-from functools import reduce
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, Callable
 
 from gr1patch.compiler import Game
 from gr1patch.grammar.ast import EdgeChanges, InitMode
 
+from gr1patch.compiler.bdd import backend_name, set_reordering
+
 from .automaton import Node, Strategy
-from .changes import apply_changes, neighbourhood_bdd
-from .fixpoint import GoalIterates, Stats, env_goals_or_true, pre
+from .changes import StateCoder, apply_changes, coder
+from .fixpoint import GoalIterates, Stats, env_goals_or_true
 from .realizability import realizable
-from .synth import Ranking, _least, next_mode, ranking
+from .synth import Ranking, _least_rank_moves, next_mode, ranking
 from .verify import verify
 
 
@@ -71,7 +90,8 @@ class ModeReport:
     entries: int = 0
     exits: int = 0
     m_star: int | None = None
-    alpha: int = 1
+    alpha: int = 1  # always 1: the rescaling is the additive ``shift``
+    shift: int = 0
     local_iterations: int = 0
     local_states: int = 0
     replaced: int = 0
@@ -92,11 +112,19 @@ class PatchReport:
     nodes_after: int = 0
     nodes_removed: int = 0
     nodes_added: int = 0
-    conjuncts_kept: tuple[int, int] = (0, 0)
     conjuncts_total: tuple[int, int] = (0, 0)
     pre_calls: int = 0
     unchanged: bool = False
     timings: dict[str, float] = field(default_factory=dict)
+    # () -> (env, sys) conjuncts kept on N; counted only when read.
+    _conjuncts: Any = field(default=None, repr=False, compare=False)
+
+    @property
+    def conjuncts_kept(self) -> tuple[int, int]:
+        """TRANS conjuncts of phi' not trivially true on the final N (env, sys)."""
+        if callable(self._conjuncts):
+            self._conjuncts = self._conjuncts()
+        return self._conjuncts if self._conjuncts is not None else (0, 0)
 
     def to_json(self) -> dict:
         return {
@@ -112,7 +140,7 @@ class PatchReport:
                 "states_after": self.n_states_final,
                 "grow_steps": self.grow_steps,
             },
-            "modes": [vars(m) for m in self.modes],
+            "modes": [dict(vars(m)) for m in self.modes],
             "nodes": {
                 "before": self.nodes_before,
                 "after": self.nodes_after,
@@ -143,7 +171,7 @@ class PatchReport:
         for m in self.modes:
             out.append(
                 f"mode {m.mode}: |U_i| {m.affected}, |Entry| {m.entries}, |Exit| {m.exits}, "
-                f"m* {m.m_star}, alpha {m.alpha}, local iterations {m.local_iterations}, "
+                f"m* {m.m_star}, shift {m.shift}, local iterations {m.local_iterations}, "
                 f"nodes replaced {m.replaced}, added {m.added}"
             )
         out.append(
@@ -172,39 +200,74 @@ class _Local:
     seeds: list[tuple[int, ...]] = field(default_factory=list)
 
 
-def _restricted_game(game: Game, region: Any) -> tuple[Game, tuple[int, int]]:
-    """phi' with TRANS cut down to the conjuncts not trivially true on ``region``."""
-    bdd = game.bdd
-    care_x = bdd.exist(game.y_bits, game.care)
-    care_y = bdd.exist(game.x_bits, game.care)
-    care_xp = bdd.exist(game.yp_bits, game.care_next)
-    care_yp = bdd.exist(game.xp_bits, game.care_next)
-    env = [p for p in game.env_trans_parts if (region & ~p) != bdd.false]
-    sys = [p for p in game.sys_trans_parts if (region & ~p) != bdd.false]
-    env_t = reduce(lambda a, b: a & b, env, care_x & care_xp)
-    sys_t = reduce(lambda a, b: a & b, sys, care_y & care_yp)
-    return replace(game, env_trans=env_t, sys_trans=sys_t, timings={}), (len(env), len(sys))
+class _LocalGame:
+    """phi' on N: its TRANS conjoined with N (current state), for Pre restricted to N.
+
+    ``env``/``sys`` equal, on N, the conjunction of the TRANS conjuncts not
+    trivially true on N (gr1c's restriction), and are empty off N, so the
+    relational products of the local fixpoint only see N's moves.
+    """
+
+    def __init__(self, changed: Game, region: Any, region_states: list[tuple[int, ...]]):
+        self.game = changed
+        self.bdd = bdd = changed.bdd
+        self.coder: StateCoder = coder(changed)
+        self.region = region
+        self.region_states = region_states
+        self.env = changed.env_trans & region
+        self.sys = changed.sys_trans & region
+        self.env_goals = env_goals_or_true(changed)
+        self.false = bdd.false
+        self.xp, self.yp = set(changed.xp_bits), set(changed.yp_bits)
+        self.cur = set(changed.x_bits + changed.y_bits)
+        if backend_name(bdd) == "cudd":
+            from dd.cudd import and_exists as rel_prod
+
+            self.rel_prod: Callable[[Any, Any, set], Any] = rel_prod
+        else:
+            self.rel_prod = lambda u, v, q: bdd.exist(q, u & v)
+
+    def pre(self, target: Any, stats: Stats) -> Any:
+        """Pre'(X) & N, eq. (2) on the relations restricted to N."""
+        stats.pre_calls += 1
+        sys_can = self.rel_prod(self.sys, self.game.prime(target), self.yp)
+        env_escapes = self.rel_prod(self.env, ~sys_can, self.xp)
+        return self.region & ~env_escapes
+
+    def moves_at(self, state: tuple[int, ...]) -> tuple[Any, Any]:
+        """(env moves, sys moves) at ``state`` (in N): cofactors over env', sys'."""
+        cube = self.coder.cube(state)
+        return self.rel_prod(self.env, cube, self.cur), self.rel_prod(self.sys, cube, self.cur)
+
+    def conjuncts_kept(self) -> tuple[int, int]:
+        bdd, region = self.bdd, self.region
+        g = self.game
+        return (
+            sum(1 for p in g.env_trans_parts if (region & ~p) != bdd.false),
+            sum(1 for p in g.sys_trans_parts if (region & ~p) != bdd.false),
+        )
 
 
-def local_fixpoint(game: Game, exits: Any, region: Any, stats: Stats) -> GoalIterates:
+def local_fixpoint(local: _LocalGame, exits: Any, region: Any, stats: Stats) -> GoalIterates:
     """Local(B, N) = mu Y. \\/_j nu X. B | (Pre'(Y) & N) | (!J_j^e & Pre'(X) & N), eq. (7).
 
+    ``region`` (a subset of the local game's N) is the N of eq. (7).
     Returns the iterates (as for a goal of the global fixpoint), from which
     the partial reach annotation of Theorem 4 is read.
     """
-    bdd = game.bdd
-    env_goals = env_goals_or_true(game)
+    bdd = local.bdd
     it = GoalIterates()
     top = exits | region
     y = bdd.false
     while True:
-        live = exits | (pre(game, y, stats) & region)
+        live = exits | (local.pre(y, stats) & region)
         y_new = bdd.false
         xs = []
-        for jg in env_goals:
+        for jg in local.env_goals:
             x = top
+            not_jg = ~jg & region
             while True:
-                x_new = live | (~jg & pre(game, x, stats) & region)
+                x_new = live | (not_jg & local.pre(x, stats))
                 if x_new == x:
                     break
                 x = x_new
@@ -219,45 +282,60 @@ def local_fixpoint(game: Game, exits: Any, region: Any, stats: Stats) -> GoalIte
 
 
 class _Index:
-    """Node lookups by state, (state, mode) and predecessors."""
+    """The automaton being patched, with node lookups by state, (state, mode)
+    and predecessors, edited in place by the merge.
 
-    def __init__(self, strategy: Strategy):
+    ``nodes`` is copy-on-write: Node objects not in ``owned`` still belong
+    to the strategy the index was built from and are copied before a change.
+    """
+
+    def __init__(self, strategy: Strategy, own: bool = False):
+        self.nodes: list[Node] = list(strategy.nodes)
+        self.owned: set[int] | None = None if own else set()
         self.by_key: dict[tuple[tuple[int, ...], int], int] = {}
         self.by_state: dict[tuple[int, ...], list[int]] = {}
-        for i, n in enumerate(strategy.nodes):
+        preds: list[list[int]] = [[] for _ in self.nodes]
+        for i, n in enumerate(self.nodes):
             self.by_key[(n.state, n.mode)] = i
             self.by_state.setdefault(n.state, []).append(i)
-        self.preds: list[list[int]] = [[] for _ in strategy.nodes]
-        for i, n in enumerate(strategy.nodes):
             for j in n.trans:
-                self.preds[j].append(i)
+                preds[j].append(i)
+        self.preds = preds
 
-    def nodes_in(self, game: Game, u: Any, strategy: Strategy) -> list[int]:
+    def node(self, i: int) -> Node:
+        """Node ``i``, ours to change."""
+        n = self.nodes[i]
+        if self.owned is not None and i not in self.owned:
+            n = self.nodes[i] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+            self.owned.add(i)
+        return n
+
+    def nodes_in(self, local_or_game: Any, u: Any, states: list | None = None) -> list[int]:
         """Nodes whose state lies in the set ``u`` (enumerating the smaller side)."""
-        if u == game.false:
-            return []
-        if game.count(u) <= len(strategy.nodes):
-            out = []
-            for s in game.states(u):
-                out.extend(self.by_state.get(s, ()))
-            return sorted(out)
-        return [
-            i
-            for i, n in enumerate(strategy.nodes)
-            if game.restrict(u, game.state_assignment(n.state)) == game.true
-        ]
+        c = coder(local_or_game)
+        if states is None:
+            if u == c.false:
+                return []
+            game = local_or_game
+            if game.count(u) > len(self.nodes):
+                false = c.false
+                return [i for i, n in enumerate(self.nodes) if (c.cube(n.state) & u) != false]
+            states = c.states(u)
+        out: list[int] = []
+        get = self.by_state.get
+        for s in states:
+            out.extend(get(s, ()))
+        out.sort()
+        return out
 
 
-def _grow(game: Game, region: Any) -> Any:
+def _grow(game: Game, local: _LocalGame) -> Any:
     """N plus its one-step post- and pre-image in phi'."""
-    step = game.env_trans & game.sys_trans
-    post = game.unprime(game.bdd.exist(game.x_bits + game.y_bits, step & region))
-    pre_img = game.bdd.exist(game.xp_bits + game.yp_bits, step & game.prime(region))
+    bdd, region = game.bdd, local.region
+    nxt = game.xp_bits + game.yp_bits
+    post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.env & local.sys))
+    pre_img = bdd.exist(nxt, game.env_trans & (game.sys_trans & game.prime(region)))
     return (region | post | pre_img) & game.care
-
-
-def _states_bdd(game: Game, states) -> Any:
-    return reduce(lambda a, s: a | game.state_cube(s), states, game.false)
 
 
 def patch(
@@ -270,34 +348,56 @@ def patch(
 ) -> tuple[Strategy, Game, PatchReport]:
     """Patch ``strategy`` (valid for ``game``) to the game changed by ``changes``.
 
-    Returns the new strategy, the modified game phi' and a report; raises
-    PatchError when no local patch exists within ``max_grow`` growth steps.
-    With ``check`` the result is verified (Theorem 3) before it is returned.
+    Returns the new strategy (``strategy`` itself is not changed), the
+    modified game phi' and a report; raises PatchError when no local patch
+    exists within ``max_grow`` growth steps.  With ``check`` the result is
+    verified (Theorem 3) before it is returned.
     """
-    t_start = time.perf_counter()
-    report = PatchReport(changes=len(changes.changes), nodes_before=len(strategy.nodes))
-    stats = Stats()
-    changed = apply_changes(game, changes)
-    region = neighbourhood_bdd(game, changes) & game.care
-    report.n_states_initial = game.count(region)
     index = _Index(strategy)
+    result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check)
+    return result, changed, report
+
+
+def _patch(game, strategy, index: _Index, changes, max_grow, init, check):
+    """The patch step on ``index`` (edited in place on success)."""
+    t_start = time.perf_counter()
+    bdd = game.bdd
+    reorder = bdd.configure()["reordering"]
+    if reorder:
+        set_reordering(bdd, False)
+    try:
+        return _patch_body(game, strategy, index, changes, max_grow, init, check, t_start)
+    finally:
+        if reorder:
+            set_reordering(bdd, True)
+
+
+def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
+    report = PatchReport(changes=len(changes.changes), nodes_before=len(index.nodes))
+    stats = Stats()
+    c = coder(game)
+    changed = apply_changes(game, changes)
+    region_states = list(dict.fromkeys(changes.neighbourhood))
+    region = c.states_bdd(region_states) & game.care
+    report.n_states_initial = game.count(region)
     report.timings["setup"] = time.perf_counter() - t_start
 
     t0 = time.perf_counter()
-    cond1, cond2, dropped = _affected(game, changed, strategy, index)
+    cond1, cond2, dropped = _affected(game, changed, index)
     affected = cond1 | cond2
+    nodes = index.nodes
     report.affected_cond1, report.affected_cond2 = len(cond1), len(cond2)
-    goal_nodes = sorted(i for i in affected if strategy.nodes[i].rgrad == 0)
+    goal_nodes = sorted(i for i in affected if nodes[i].rgrad == 0)
     report.affected_goal_nodes = len(goal_nodes)
     n_modes = len(game.sys_goals)
-    U = {i: sorted(v for v in affected if strategy.nodes[v].mode == i and strategy.nodes[v].rgrad > 0)
+    U = {i: sorted(v for v in affected if nodes[v].mode == i and nodes[v].rgrad > 0)
          for i in range(n_modes)}
     report.timings["affected"] = time.perf_counter() - t0
 
     if not affected and not dropped:
         report.unchanged = True
         report.n_states_final = report.n_states_initial
-        report.nodes_after = len(strategy.nodes)
+        report.nodes_after = len(nodes)
         report.timings["total"] = time.perf_counter() - t_start
         return strategy, changed, report
 
@@ -306,16 +406,14 @@ def patch(
     # moves off the TRANS restricted to N, which is exact only on N (with the
     # goal node outside N, a dropped conjunct let the robot jump two cells:
     # 6x20, density 0.5, seed 4, radius 0).
-    affected_states = _states_bdd(
-        game, {strategy.nodes[v].state for vs in U.values() for v in vs} | {strategy.nodes[v].state for v in goal_nodes}
+    affected_states = c.states_bdd(
+        {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
     )
     steps = 0
+    local = _LocalGame(changed, region, region_states)
     while True:
         if (affected_states & ~region) == game.false:
-            local_game, kept = _restricted_game(changed, region)
-            report.conjuncts_kept = kept
-            report.conjuncts_total = (len(changed.env_trans_parts), len(changed.sys_trans_parts))
-            failure = _solve(local_game, strategy, index, U, goal_nodes, region, stats)
+            failure = _solve(local, index, U, goal_nodes, stats)
             if isinstance(failure, dict):
                 locals_ = failure
                 break
@@ -323,7 +421,7 @@ def patch(
             failure = "an affected node lies outside N"
         if max_grow is not None and steps >= max_grow:
             raise PatchError(f"{failure}; N not grown further (--max-grow {max_grow})")
-        bigger = _grow(changed, region)
+        bigger = _grow(changed, local)
         if bigger == region:
             # Say why: a global realizability check of phi' (only on this
             # failure path) tells an unrealizable changed game apart from a
@@ -334,17 +432,21 @@ def patch(
                 why = "the changed game is realizable, but the local problem is lost at maximal N"
             raise PatchError(f"{failure}, and N cannot grow further ({game.count(region)} states): {why}")
         region = bigger
+        local = _LocalGame(changed, region, c.states(region & game.care))
         steps += 1
     report.grow_steps = steps
     report.n_states_final = game.count(region)
+    report.conjuncts_total = (len(changed.env_trans_parts), len(changed.sys_trans_parts))
+    report._conjuncts = local.conjuncts_kept
     report.timings["local"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    result = _merge(local_game, strategy, index, locals_, goal_nodes, dropped, report)
+    _merge(local, index, locals_, goal_nodes, dropped, report)
     for m in report.modes:
         m.affected = len(U.get(m.mode, ()))
     report.timings["merge"] = time.perf_counter() - t0
     report.pre_calls = stats.pre_calls
+    result = Strategy(strategy.env, strategy.sys, index.nodes, dict(strategy.extra))
     report.nodes_after = len(result.nodes)
     if check:
         t0 = time.perf_counter()
@@ -356,42 +458,52 @@ def patch(
     return result, changed, report
 
 
-def _affected(game: Game, changed: Game, strategy: Strategy, index: _Index):
+def _affected(game: Game, changed: Game, index: _Index):
     """Cond1 and Cond2 nodes, and edges whose env move is no longer allowed."""
     bdd = game.bdd
+    c = coder(game)
+    false = bdd.false
     nxt = game.xp_bits + game.yp_bits
-    lost_sys = bdd.exist(nxt, game.sys_trans & ~changed.sys_trans)
-    lost_env = bdd.exist(game.xp_bits, game.env_trans & ~changed.env_trans)
-    gained_env = bdd.exist(game.xp_bits, changed.env_trans & ~game.env_trans)
+    nodes = index.nodes
     cond1: set[int] = set()
     dropped: set[tuple[int, int]] = set()
-    for v in index.nodes_in(game, lost_sys | lost_env, strategy):
-        node = strategy.nodes[v]
-        assign = game.state_assignment(node.state)
-        env_ok = game.restrict(changed.env_trans, assign)
-        sys_ok = game.restrict(changed.sys_trans, assign)
-        for w in node.trans:
-            nxt_cube = game.state_cube(strategy.nodes[w].state, primed=True)
-            if (env_ok & nxt_cube) == bdd.false:
-                dropped.add((v, w))
-            elif (sys_ok & nxt_cube) == bdd.false:
-                cond1.add(v)
-    cond2 = set(index.nodes_in(game, gained_env, strategy))
+    env_same = changed.env_trans == game.env_trans
+    lost = bdd.exist(nxt, game.sys_trans & ~changed.sys_trans)
+    if not env_same:
+        lost |= bdd.exist(game.xp_bits, game.env_trans & ~changed.env_trans)
+    if lost != false:
+        env_t, sys_t = changed.env_trans, changed.sys_trans
+        for v in index.nodes_in(game, lost):
+            node = nodes[v]
+            here = c.cube(node.state)
+            env_ok = env_t & here
+            sys_ok = sys_t & here
+            for w in node.trans:
+                nxt_cube = c.cube(nodes[w].state, primed=True)
+                if (env_ok & nxt_cube) == false:
+                    dropped.add((v, w))
+                elif (sys_ok & nxt_cube) == false:
+                    cond1.add(v)
+    cond2: set[int] = set()
+    if not env_same:
+        gained_env = bdd.exist(game.xp_bits, changed.env_trans & ~game.env_trans)
+        cond2 = set(index.nodes_in(game, gained_env))
     return cond1, cond2, dropped
 
 
-def _mode_problem(game, strategy, index, mode, region, affected_nodes) -> _Local:
+def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, affected_nodes) -> _Local:
     """N^i, Entry^i, m*, Exit^i of Algorithm 1 for one mode (see module docstring)."""
-    nodes = strategy.nodes
-    n_i = [v for v in index.nodes_in(game, region, strategy) if nodes[v].mode == mode]
+    nodes = index.nodes
+    preds = index.preds
+    n_i = [v for v in region_nodes if nodes[v].mode == mode]
     in_n = set(n_i)
-    entries = [v for v in n_i if nodes[v].initial or any(u not in in_n for u in index.preds[v])]
+    entries = [v for v in n_i if nodes[v].initial or any(u not in in_n for u in preds[v])]
     candidates = [nodes[v].rgrad for v in affected_nodes] + [nodes[v].rgrad for v in entries if nodes[v].rgrad > 0]
     m_star = min(candidates) if affected_nodes else None
     exit_nodes = {nodes[v].state: v for v in n_i if m_star is None or nodes[v].rgrad < m_star}
     replaced = {v for v in n_i if nodes[v].state not in exit_nodes}
-    exits = _states_bdd(game, exit_nodes)
-    goal = game.sys_goals[mode]
+    exits = local.coder.states_bdd(exit_nodes)
+    goal = local.game.sys_goals[mode]
     return _Local(
         mode=mode,
         region=region & ~(goal & ~exits),
@@ -404,37 +516,39 @@ def _mode_problem(game, strategy, index, mode, region, affected_nodes) -> _Local
     )
 
 
-def _solve_local(game: Game, problem: _Local, stats: Stats) -> None:
-    it = local_fixpoint(game, problem.exits, problem.region, stats)
+def _solve_local(local: _LocalGame, problem: _Local, stats: Stats) -> None:
+    it = local_fixpoint(local, problem.exits, problem.region, stats)
     problem.iterations = len(it.y)
-    problem.win = it.y[-1] if it.y else game.false
-    problem.ranks = ranking(game, game.care, problem.exits, it)
+    problem.win = it.y[-1] if it.y else local.false
+    problem.ranks = ranking(local.game, local.game.care, problem.exits, it)
 
 
-def _solve(game, strategy, index, U, goal_nodes, region, stats):
-    """All local problems on ``region``: dict mode -> _Local, or a failure message."""
-    bdd = game.bdd
+def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats):
+    """All local problems on the local game's N: dict mode -> _Local, or a failure message."""
+    bdd = local.bdd
+    c = local.coder
+    region = local.region
+    region_nodes = index.nodes_in(local.game, region, local.region_states)
     locals_: dict[int, _Local] = {}
     for mode, affected_nodes in U.items():
         if not affected_nodes:
             continue
-        p = _mode_problem(game, strategy, index, mode, region, affected_nodes)
-        _solve_local(game, p, stats)
-        missing = [s for s in p.entry_states if (game.state_cube(s) & ~p.win) != bdd.false]
+        p = _mode_problem(local, index, mode, region, region_nodes, affected_nodes)
+        _solve_local(local, p, stats)
+        missing = [s for s in p.entry_states if (c.cube(s) & p.win) == bdd.false]
         if missing:
             return f"goal mode {mode}: the local problem is lost from {len(missing)} entry state(s)"
         p.seeds = list(p.entry_states)
         locals_[mode] = p
     for v in goal_nodes:
-        node = strategy.nodes[v]
-        cube = game.state_cube(node.state)
-        target = next_mode(game, cube, node.mode)
+        node = index.nodes[v]
+        target = next_mode(local.game, c.cube(node.state), node.mode)
         if target not in locals_:
-            p = _mode_problem(game, strategy, index, target, region, [])
-            _solve_local(game, p, stats)
+            p = _mode_problem(local, index, target, region, region_nodes, [])
+            _solve_local(local, p, stats)
             locals_[target] = p
         p = locals_[target]
-        moves = _goal_moves(game, strategy, index, node.state, p)
+        moves = _goal_moves(local, index, node.state, p)
         if moves is None:
             return f"goal mode {target}: goal node {v} has no move into the patched mode {target}"
     return locals_
@@ -445,12 +559,12 @@ def _kept(index: _Index, p: _Local, state: tuple[int, ...]) -> int | None:
     return None if v is None or v in p.replaced else v
 
 
-def _goal_moves(game: Game, strategy: Strategy, index: _Index, state, p: _Local):
+def _goal_moves(local: _LocalGame, index: _Index, state, p: _Local):
     """For a repaired goal node: per env move, a successor state in mode p (or None)."""
-    bdd = game.bdd
-    assign = game.state_assignment(state)
-    sys_here = game.restrict(game.sys_trans, assign)
-    env_moves = game.restrict(game.env_trans, assign)
+    bdd = local.bdd
+    game = local.game
+    c = local.coder
+    env_moves, sys_here = local.moves_at(state)
     out = []
     for a in bdd.pick_iter(env_moves, care_vars=game.xp_bits):
         moves = sys_here & bdd.cube(a)
@@ -460,7 +574,7 @@ def _goal_moves(game: Game, strategy: Strategy, index: _Index, state, p: _Local)
             if _kept(index, p, t) is not None:
                 choice = t
                 break
-            if choice is None and (game.state_cube(t) & p.win) != bdd.false:
+            if choice is None and (c.cube(t) & p.win) != bdd.false:
                 choice = t
         if choice is None:
             return None
@@ -468,78 +582,116 @@ def _goal_moves(game: Game, strategy: Strategy, index: _Index, state, p: _Local)
     return sorted(out)
 
 
-def _merge(game, strategy, index, locals_, goal_nodes, dropped, report) -> Strategy:
-    """Algorithm 2: local strategies into the original, rescaled, pruned."""
-    bdd = game.bdd
-    nodes = strategy.nodes
-    alpha = {}
-    offset = {}
+def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, report) -> None:
+    """Algorithm 2, in place: local strategies into ``index``, rescaled, pruned."""
+    game, bdd, c = local.game, local.bdd, local.coder
+    false = bdd.false
+    nodes = index.nodes
+    by_key = index.by_key
+
+    # Line 20 of Algorithm 2, additively: make room for the local ranks
+    # 1..L above m_* and below m* (module docstring).
+    shift: dict[int, int] = {}
     for mode, p in locals_.items():
         m_local = len(p.ranks.upto) - 1
-        if p.m_star is None:
-            alpha[mode] = 1
-        else:
-            alpha[mode] = next(k for k in range(1, m_local + 2) if k * (p.m_star - p.m_low) > m_local)
-        offset[mode] = alpha[mode] * p.m_low
-
-    new_nodes: list[Node] = []
-    key_of_new: dict[tuple[tuple[int, ...], int], int] = {}
-
-    def scaled(v: int) -> int:
-        n = nodes[v]
-        return n.rgrad * alpha.get(n.mode, 1)
-
-    # Node references: ("old", i) or ("new", j).
-    def ref_for(state, mode) -> tuple[str, int]:
-        p = locals_.get(mode)
-        if p is not None:
-            if state in p.exit_nodes:
-                return ("old", p.exit_nodes[state])
-            v = _kept(index, p, state)
-            if v is not None:
-                return ("old", v)
-            key = (state, mode)
-            j = key_of_new.get(key)
-            if j is None:
-                j = len(new_nodes)
-                key_of_new[key] = j
-                cube = game.state_cube(state)
-                rank = p.ranks.rank_of(game, cube)
-                new_nodes.append(Node(state, mode, offset[mode] + rank, False))
-                queue.append((j, p))
-            return ("new", j)
-        return ("old", index.by_key[(state, mode)])
-
-    queue: deque = deque()
-    for p in locals_.values():
-        for s in p.seeds:
-            ref_for(s, p.mode)
-    goal_succ: dict[int, list] = {}
-    for v in goal_nodes:
-        node = nodes[v]
-        target = next_mode(game, game.state_cube(node.state), node.mode)
-        goal_succ[v] = [ref_for(t, target) for t in _goal_moves(game, strategy, index, node.state, locals_[target])]
-    while queue:
-        j, p = queue.popleft()
-        node = new_nodes[j]
-        assign = game.state_assignment(node.state)
-        env_moves = game.restrict(game.env_trans, assign)
-        sys_here = game.restrict(game.sys_trans, assign)
-        local_rank = node.rgrad - offset[p.mode]
-        target = p.ranks.upto_primed
-        succ = []
-        for a in bdd.pick_iter(env_moves, care_vars=game.xp_bits):
-            moves = sys_here & bdd.cube(a)
-            r = _least(local_rank + 1, lambda r: (moves & target[r]) != bdd.false)
-            good = moves & target[r]
-            if good == bdd.false:
-                raise AssertionError(f"internal error: local strategy has no move from {node.state}")
-            choice = bdd.pick(good, care_vars=game.xp_bits + game.yp_bits)
-            succ.append(game.decode(choice, primed=True))
-        succ.sort()
-        node.trans = [ref_for(s, p.mode) for s in succ]
+        shift[mode] = 0
+        if p.m_star is not None and p.m_low + m_local >= p.m_star:
+            delta = shift[mode] = p.m_low + m_local + 1 - p.m_star
+            for i, n in enumerate(nodes):
+                if n.mode == mode and n.rgrad >= p.m_star and i not in p.replaced:
+                    index.node(i).rgrad += delta
 
     replaced = set().union(*(p.replaced for p in locals_.values())) if locals_ else set()
+    created: dict[tuple[tuple[int, ...], int], int] = {}  # key -> id of its new node
+    queue: deque = deque()
+    new_trans: dict[int, list[int]] = {}  # rewritten nodes: id -> new successors
+    choose = game.successor_chooser()
+    prefer: dict[int, Any] = {mode: game.prime(p.exits) for mode, p in locals_.items()}
+
+    def ref_for(state, mode) -> int:
+        p = locals_.get(mode)
+        if p is None:
+            return by_key[(state, mode)]
+        v = p.exit_nodes.get(state)
+        if v is not None:
+            return v
+        key = (state, mode)
+        v = by_key.get(key)
+        if v is not None and v not in p.replaced:
+            return v
+        j = created.get(key)
+        if j is not None:
+            return j
+        rank = p.m_low + p.ranks.rank_of(game, c.cube(state))
+        if v is not None:  # the replaced node's id is reused
+            j = v
+            n = index.node(j)
+            n.rgrad = rank
+        else:
+            j = len(nodes)
+            nodes.append(Node(state, mode, rank, False, []))
+            index.preds.append([])
+            if index.owned is not None:
+                index.owned.add(j)
+            by_key[key] = j
+            index.by_state.setdefault(state, []).append(j)
+        created[key] = j
+        prefer[mode] = prefer[mode] | c.cube(state, primed=True)
+        queue.append((j, p))
+        return j
+
+    try:
+        for p in locals_.values():
+            for s in p.seeds:
+                ref_for(s, p.mode)
+        for v in goal_nodes:
+            node = nodes[v]
+            target = next_mode(game, c.cube(node.state), node.mode)
+            new_trans[v] = [ref_for(t, target) for t in _goal_moves(local, index, node.state, locals_[target])]
+        while queue:
+            j, p = queue.popleft()
+            node = nodes[j]
+            env_moves, sys_here = local.moves_at(node.state)
+            local_rank = node.rgrad - p.m_low
+            moves = env_moves & sys_here
+            good = _least_rank_moves(game, moves, p.ranks.upto_primed, local_rank, env_moves)
+            if good == false and env_moves != false:
+                raise AssertionError(f"internal error: local strategy has no move from {node.state}")
+            succ = choose(good, good & prefer[p.mode])
+            succ.sort()
+            new_trans[j] = [ref_for(s, p.mode) for s in succ]
+    finally:
+        choose.clear()
+
+    # Edges whose env move is no longer allowed.
+    for v, w in dropped:
+        if v not in new_trans:
+            new_trans[v] = [u for u in nodes[v].trans if (v, u) not in dropped]
+
+    garbage = replaced - set(created.values())
+
+    # Rewrite edges, keeping the predecessor lists in step.
+    preds = index.preds
+    lost_pred: set[int] = set()
+    for v in garbage:
+        for w in nodes[v].trans:
+            preds[w].remove(v)
+            lost_pred.add(w)
+    for v, succ in new_trans.items():
+        for w in nodes[v].trans:
+            preds[w].remove(v)
+            lost_pred.add(w)
+        for w in succ:
+            preds[w].append(v)
+        index.node(v).trans = succ
+    for w in garbage:
+        # An edge from a kept node into a replaced node without a new node:
+        # only entries are seeds (module docstring), so there must be none.
+        if preds[w]:
+            raise AssertionError(
+                f"internal error: entry {nodes[w].state} of mode {nodes[w].mode} was not a seed")
+    dead = _prune(index, garbage, lost_pred)
+
     report.modes = []
     for mode, p in sorted(locals_.items()):
         report.modes.append(
@@ -549,88 +701,133 @@ def _merge(game, strategy, index, locals_, goal_nodes, dropped, report) -> Strat
                 entries=len(p.entry_states),
                 exits=len(p.exit_nodes),
                 m_star=p.m_star,
-                alpha=alpha[mode],
+                alpha=1,
+                shift=shift[mode],
                 local_iterations=p.iterations,
                 local_states=game.count(p.win),
                 replaced=len(p.replaced),
-                added=sum(1 for (s, m) in key_of_new if m == mode),
+                added=sum(1 for (s, m), j in created.items() if m == mode and j not in dead),
             )
         )
+    n_old = report.nodes_before
+    report.nodes_removed = len(replaced | {v for v in dead if v < n_old})
+    report.nodes_added = sum(1 for j in created.values() if j not in dead)
+    _compact(index, dead)
 
-    # Assemble: old nodes not replaced keep their ids' order, then new nodes.
-    def old_succ(v: int) -> list:
-        if v in goal_succ:
-            return goal_succ[v]
-        out = []
-        for w in nodes[v].trans:
-            if (v, w) in dropped:
-                continue
-            wn = nodes[w]
-            if w in replaced:
-                out.append(ref_for(wn.state, wn.mode))
+
+def _prune(index: _Index, garbage: set[int], lost_pred: set[int]) -> set[int]:
+    """The nodes no longer reachable from an initial node: ``garbage``, what
+    only it reached (reference counting), and pred-closed sets without an
+    initial node found by a backward search from the nodes that lost a
+    predecessor; a forward sweep only when a search exceeds its budget."""
+    nodes, preds = index.nodes, index.preds
+    dead = set(garbage)
+    work = deque(w for w in lost_pred if w not in dead)
+    while work:  # reference counting
+        w = work.popleft()
+        if w in dead or nodes[w].initial or preds[w]:
+            continue
+        dead.add(w)
+        for u in nodes[w].trans:
+            preds[u].remove(w)
+            work.append(u)
+    budget = 64 + 8 * (len(lost_pred) + len(garbage))
+    alive: set[int] = set()
+    for w in sorted(lost_pred - dead):
+        if w in alive or w in dead:
+            continue
+        seen = {w}
+        heap = [w]
+        found = False
+        while heap:  # best-first towards small ids (synthesis numbers breadth-first)
+            u = heapq.heappop(heap)
+            if nodes[u].initial or u in alive:
+                found = True
+                break
+            for p in preds[u]:
+                if p not in seen:
+                    seen.add(p)
+                    heapq.heappush(heap, p)
+            if len(seen) > budget:
+                return dead | _unreachable(index, dead)
+        if found:
+            alive.add(w)
+        else:  # a pred-closed set without an initial node
+            for u in seen:
+                for x in nodes[u].trans:
+                    if x not in seen:
+                        preds[x].remove(u)
+            dead |= seen
+    return dead
+
+
+def _unreachable(index: _Index, dead: set[int]) -> set[int]:
+    """Forward sweep: nodes not reachable from an initial node (skipping ``dead``)."""
+    nodes, preds = index.nodes, index.preds
+    seen = [False] * len(nodes)
+    todo = [i for i, n in enumerate(nodes) if n.initial and i not in dead]
+    for i in todo:
+        seen[i] = True
+    while todo:
+        i = todo.pop()
+        for j in nodes[i].trans:
+            if not seen[j]:
+                seen[j] = True
+                todo.append(j)
+    out = {i for i in range(len(nodes)) if not seen[i] and i not in dead}
+    for u in out:
+        for x in nodes[u].trans:
+            if seen[x]:
+                preds[x].remove(u)
+    return out
+
+
+def _compact(index: _Index, dead: set[int]) -> None:
+    """Remove ``dead`` nodes, refilling their ids from the end (ids stay 0..N-1)."""
+    if not dead:
+        return
+    nodes, preds = index.nodes, index.preds
+    for v in dead:
+        n = nodes[v]
+        del index.by_key[(n.state, n.mode)]
+        lst = index.by_state[n.state]
+        lst.remove(v)
+        if not lst:
+            del index.by_state[n.state]
+    holes = sorted(dead)
+    last = len(nodes) - 1
+    for h in holes:
+        while last in dead and last > h:
+            last -= 1
+        if last <= h:
+            break
+        # move node `last` into hole h
+        nodes[h] = nodes[last]
+        preds[h] = preds[last]
+        if index.owned is not None:
+            if last in index.owned:
+                index.owned.add(h)
             else:
-                out.append(("old", w))
-        return out
-
-    kept_old = [v for v in range(len(nodes)) if v not in replaced]
-    succ_old = {v: old_succ(v) for v in kept_old}
-    while queue:  # refs created while redirecting edges into replaced nodes
-        j, p = queue.popleft()
-        raise AssertionError(f"internal error: entry {new_nodes[j].state} of mode {p.mode} was not a seed")
-
-    initial_refs = []
-    for v in range(len(nodes)):
-        if nodes[v].initial:
-            initial_refs.append(("old", v) if v not in replaced else ref_for(nodes[v].state, nodes[v].mode))
-
-    # Prune to what is reachable from the initial nodes, breadth-first.
-    order: dict[tuple[str, int], int] = {}
-    out_nodes: list[Node] = []
-    bfs: deque = deque()
-    for r in initial_refs:
-        if r not in order:
-            order[r] = len(out_nodes)
-            out_nodes.append(None)  # type: ignore[arg-type]
-            bfs.append(r)
-    edges: dict[tuple[str, int], list] = {}
-    while bfs:
-        r = bfs.popleft()
-        succ = succ_old[r[1]] if r[0] == "old" else new_nodes[r[1]].trans
-        edges[r] = succ
-        for s in succ:
-            if s not in order:
-                order[s] = len(out_nodes)
-                out_nodes.append(None)  # type: ignore[arg-type]
-                bfs.append(s)
-    initial_set = set(initial_refs)
-    for r, i in order.items():
-        if r[0] == "old":
-            n = nodes[r[1]]
-            state, mode, rgrad = n.state, n.mode, scaled(r[1])
-        else:
-            n = new_nodes[r[1]]
-            state, mode, rgrad = n.state, n.mode, n.rgrad
-        out_nodes[i] = Node(state, mode, rgrad, r in initial_set, [order[s] for s in edges[r]])
-    _compact_ranks(out_nodes)
-    report.nodes_removed = sum(1 for v in range(len(nodes)) if ("old", v) not in order)
-    report.nodes_added = sum(1 for r in order if r[0] == "new")
-    return Strategy(strategy.env, strategy.sys, out_nodes, dict(strategy.extra))
-
-
-def _compact_ranks(nodes: list[Node]) -> None:
-    """Renumber each mode's RA2 values densely (0, 1, 2, ...) keeping their order.
-
-    Definition 1 only compares values and tests for 0, so an order-preserving
-    renumbering keeps the annotation valid while stopping the alpha factors
-    of successive patches from multiplying up.
-    """
-    per_mode: dict[int, set[int]] = {}
-    for n in nodes:
-        # 0 stays 0 (Definition 1, item 1), present or not.
-        per_mode.setdefault(n.mode, {0}).add(n.rgrad)
-    dense = {m: {r: k for k, r in enumerate(sorted(rs))} for m, rs in per_mode.items()}
-    for n in nodes:
-        n.rgrad = dense[n.mode][n.rgrad]
+                index.owned.discard(h)
+        n = index.node(h)
+        index.by_key[(n.state, n.mode)] = h
+        lst = index.by_state[n.state]
+        lst[lst.index(last)] = h
+        for p in set(preds[h]):
+            pn = n if p == last else index.node(p)
+            pn.trans = [h if x == last else x for x in pn.trans]
+        for x in set(n.trans):
+            px = preds[x]
+            for k, y in enumerate(px):
+                if y == last:
+                    px[k] = h
+        dead.add(last)
+        last -= 1
+    keep = len(nodes) - len(holes)
+    del nodes[keep:]
+    del preds[keep:]
+    if index.owned is not None:
+        index.owned = {i for i in index.owned if i < keep}
 
 
 class PatchSession:
@@ -638,6 +835,12 @@ class PatchSession:
 
     The online use of the paper's robot: obstacles appear one after another
     and each patch starts from the previous result, without recompiling.
+    The session keeps the node index (state -> nodes, predecessors) across
+    patches and edits its own copy of the automaton in place, so a patch
+    step costs what it touches, not the automaton's size.  ``strategy`` is
+    the current strategy (ids 0..N-1, reachable nodes only); its node list
+    is the session's own and changes with the next ``apply`` (copy it to
+    keep it).  The strategy given to the constructor is never changed.
     """
 
     def __init__(self, game: Game, strategy: Strategy, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT):
@@ -645,10 +848,23 @@ class PatchSession:
         self.strategy = strategy
         self.init = init
         self.reports: list[PatchReport] = []
+        self._index: _Index | None = None
 
     def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool = True) -> PatchReport:
         """Patch the current strategy; on PatchError nothing changes."""
-        strategy, game, report = patch(self.game, self.strategy, changes, max_grow, self.init, check)
+        if self._index is None:
+            s = self.strategy
+            copy = Strategy(s.env, s.sys, [Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+                                           for n in s.nodes], dict(s.extra))
+            self._index = _Index(copy, own=True)
+        try:
+            strategy, game, report = _patch(self.game, self.strategy, self._index, changes, max_grow,
+                                            self.init, check)
+        except PatchError:
+            raise
+        except BaseException:
+            self._index = None  # an internal error may leave it half-edited
+            raise
         self.game, self.strategy = game, strategy
         self.reports.append(report)
         return report
