@@ -76,7 +76,7 @@ from .changes import StateCoder, apply_changes, coder
 from .fixpoint import GoalIterates, Stats, env_goals_or_true
 from .realizability import realizable
 from .synth import Ranking, _least_rank_moves, next_mode, ranking
-from .verify import verify
+from .verify import verify, verify_local
 
 
 class PatchError(Exception):
@@ -344,14 +344,18 @@ def patch(
     changes: EdgeChanges,
     max_grow: int | None = None,
     init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
-    check: bool = True,
+    check: bool | str = True,
 ) -> tuple[Strategy, Game, PatchReport]:
     """Patch ``strategy`` (valid for ``game``) to the game changed by ``changes``.
 
-    Returns the new strategy (``strategy`` itself is not changed), the
-    modified game phi' and a report; raises PatchError when no local patch
-    exists within ``max_grow`` growth steps.  With ``check`` the result is
-    verified (Theorem 3) before it is returned.
+    Returns the new strategy (``strategy`` itself is not changed; nodes the
+    patch did not touch are shared with it), the modified game phi' and a
+    report; raises PatchError when no local patch exists within ``max_grow``
+    growth steps.  The result is verified (Theorem 3) before it is returned:
+    ``check`` True or ``"local"`` with ``verify_local`` (only what the patch
+    can have changed: nodes in N, new or changed nodes, edges across the
+    boundary; it falls back to the full check itself when the change is not
+    local), ``"full"`` with the full ``verify``, False not at all.
     """
     index = _Index(strategy)
     result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check)
@@ -450,7 +454,10 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     report.nodes_after = len(result.nodes)
     if check:
         t0 = time.perf_counter()
-        v = verify(changed, result, init=init)
+        if check == "full":
+            v = verify(changed, result, init=init)
+        else:
+            v = verify_local(changed, strategy, result, local.region, init=init, original_game=game)
         report.timings["verify"] = time.perf_counter() - t0
         if not v.ok:
             raise AssertionError("internal error: the patched strategy does not verify:\n" + v.report(result))
@@ -850,21 +857,34 @@ class PatchSession:
         self.reports: list[PatchReport] = []
         self._index: _Index | None = None
 
-    def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool = True) -> PatchReport:
-        """Patch the current strategy; on PatchError nothing changes."""
+    def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool | str = True) -> PatchReport:
+        """Patch the current strategy; on PatchError nothing changes.
+
+        ``check`` as for :func:`patch`; with a check the node objects are
+        copied on write during the patch so the previous automaton stays
+        intact for ``verify_local`` (a list copy, no node copies).
+        """
         if self._index is None:
             s = self.strategy
             copy = Strategy(s.env, s.sys, [Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
                                            for n in s.nodes], dict(s.extra))
             self._index = _Index(copy, own=True)
+        index = self._index
+        before = self.strategy
+        if check:
+            before = Strategy(before.env, before.sys, list(index.nodes), before.extra)
+            index.owned = set()
         try:
-            strategy, game, report = _patch(self.game, self.strategy, self._index, changes, max_grow,
-                                            self.init, check)
+            strategy, game, report = _patch(self.game, before, index, changes, max_grow, self.init, check)
         except PatchError:
             raise
         except BaseException:
             self._index = None  # an internal error may leave it half-edited
             raise
+        finally:
+            index.owned = None
+        if report.unchanged:
+            strategy = self.strategy
         self.game, self.strategy = game, strategy
         self.reports.append(report)
         return report
