@@ -8,14 +8,25 @@ import time
 
 import click
 
-from gr1patch.grammar import parse_edc, parse_spec
+from gr1patch.grammar import parse_edc
 from gr1patch.grammar.ast import InitMode
-from gr1patch.solver.formats import WRITERS, annotation_convention, check_variables, read_strategy
+from gr1patch.solver.annotate import AnnotationError, recompute_annotation
+from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
+from gr1patch.solver.formats import (
+    ANNOTATION_GR1C,
+    WRITERS,
+    annotation_convention,
+    check_variables,
+    detect_format,
+    read_strategy,
+)
 from gr1patch.solver.patch import PatchError, patch as patch_strategy
-from gr1patch.solver.verify import verify
+from gr1patch.solver.synth import Unrealizable, synthesize
+from gr1patch.solver.verify import mark_initial, verify, verify_local
 
 from .common import EXIT_NEGATIVE, bdd_option, guarded, init_option, read_input, write_output
 from .synth import format_option, load_game, log, verbose_option
+from .verify import _aut_version
 
 
 @click.command("patch")
@@ -31,48 +42,171 @@ from .synth import format_option, load_game, log, verbose_option
               help="Growth steps of N allowed when a local problem is lost (default: until N stops growing).")
 @click.option("--report", "report_path", default=None, metavar="FILE.json", help="Write the patch report as JSON.")
 @click.option("--no-verify", "no_verify", is_flag=True,
-              help="Skip the check of the input strategy against SPEC (the result is always verified).")
+              help="Skip the check of the input strategy against SPEC (the result is still verified, "
+                   "in full: the incremental check relies on a verified input).")
+@click.option("--verify", "verify_mode", type=click.Choice(["full", "incremental", "none"]),
+              default="incremental", show_default=True,
+              help="How the patched strategy is checked before it is written: the whole automaton, "
+                   "only what the patch can have changed (nodes in N, new and changed nodes, edges "
+                   "across the boundary), or not at all.")
+@click.option("--fallback", "fallback", is_flag=True,
+              help="When no local patch exists but the changed game is realizable, resynthesize "
+                   "globally on the changed game (and say so).")
 @guarded
 def patch(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: str | None, init: InitMode,
-          bdd: str | None, verbose: bool, max_grow: int | None, report_path: str | None, no_verify: bool) -> None:
+          bdd: str | None, verbose: bool, max_grow: int | None, report_path: str | None, no_verify: bool,
+          verify_mode: str, fallback: bool) -> None:
     """Patch STRATEGY for SPEC to the game changed by CHANGES.edc (paper, Algorithms 1-2).
 
     Only the part of the strategy around the change is re-solved, with the
     local mu-calculus formula of the paper; N grows when the local problem
-    is lost there.  The result is verified before it is written.  Exit 0
+    is lost there.  STRATEGY may be gr1c's: its reach annotation (another
+    convention) is recomputed to Definition 1 first, which is said on
+    stderr.  The result is verified (--verify) before it is written.  Exit 0
     with the patched strategy, 1 if no patch exists (the message names the
     goal mode and why), 2 on bad input.
     """
+    code = _run(spec_path, strategy_path, edc_path, fmt, output, init, bdd, verbose, max_grow, report_path,
+                no_verify, verify_mode, fallback)
+    if code:
+        sys.exit(code)
+
+
+def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: str | None, init: InitMode,
+         bdd: str | None, verbose: bool, max_grow: int | None, report_path: str | None, no_verify: bool,
+         verify_mode: str, fallback: bool) -> int:
+    """The command's work; returns the exit code.  In its own frame so that
+    no BDD outlives the command in a traceback (CUDD complains when its
+    manager is collected before its nodes)."""
     t0 = time.perf_counter()
     spec, game = load_game(spec_path, init, bdd, verbose)
     text, name = read_input(strategy_path)
     strategy = read_strategy(text, name, spec)
     check_variables(strategy, spec, name)
+    if text.strip() and detect_format(text) == "aut" and _aut_version(text) == 0:
+        n = mark_initial(game, strategy)
+        click.echo(f"{name}: note: aut version 0 has no initial flags: {n} node(s) whose state "
+                   "satisfies ENVINIT & SYSINIT taken as initial", err=True)
     edc_text, edc_name = read_input(edc_path)
     changes = parse_edc(edc_text, spec, edc_name)
-    if annotation_convention(strategy) == "gr1c":
-        click.echo(
-            f"{name}: error: this strategy uses gr1c's reach annotation convention, not Definition 1; "
-            f"resynthesize it with `gr1patch synth {spec_path}` to patch it",
-            err=True,
-        )
-        sys.exit(EXIT_NEGATIVE)
-    if not no_verify:
-        check = verify(game, strategy, init=init)
-        if not check.ok:
-            click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec.file}:", err=True)
-            click.echo(check.report(strategy), err=True)
-            sys.exit(EXIT_NEGATIVE)
+    strategy = _definition1_strategy(game, strategy, name, spec.file, init, no_verify)
+    if strategy is None:
+        return EXIT_NEGATIVE
+    verified_input = not no_verify
+
+    t1 = time.perf_counter()
+    fallback_nodes = None
+    failure = None
     try:
-        result, _, report = patch_strategy(game, strategy, changes, max_grow=max_grow, init=init)
+        result, changed, report = patch_strategy(game, strategy, changes, max_grow=max_grow, init=init,
+                                                 check=False)
     except PatchError as e:
-        click.echo(f"gr1patch: no patch: {e}", err=True)
-        sys.exit(EXIT_NEGATIVE)
-    report.timings["command total"] = time.perf_counter() - t0
-    for line in report.lines():
-        log(verbose, line)
-    if report.unchanged:
-        log(verbose, "no node is affected: the strategy is unchanged")
+        failure = str(e)
+    if failure is not None:
+        if not fallback:
+            click.echo(f"gr1patch: no patch: {failure}", err=True)
+            return EXIT_NEGATIVE
+        changed = apply_changes(game, changes)
+        lost = False
+        try:
+            result = synthesize(changed, init).strategy
+        except Unrealizable:
+            lost = True
+        if lost:
+            click.echo(f"gr1patch: no patch: {failure}; --fallback: the changed game is unrealizable, "
+                       "so there is nothing to resynthesize", err=True)
+            return EXIT_NEGATIVE
+        fallback_nodes = len(result.nodes)
+        click.echo(f"gr1patch: no local patch ({failure}); --fallback: resynthesized globally, "
+                   f"{fallback_nodes} nodes", err=True)
+        report = None
+    t_patch = time.perf_counter() - t1
+
+    # Never write an invalid strategy.
+    check_mode = verify_mode
+    if check_mode == "incremental" and (fallback_nodes is not None or not verified_input):
+        check_mode = "full"  # a new automaton, or an unverified input: nothing to compare with
+    t2 = time.perf_counter()
+    outcome = None
+    if check_mode == "full":
+        outcome = verify(changed, result, init=init)
+    elif check_mode == "incremental":
+        region = neighbourhood_bdd(game, changes) & game.care
+        outcome = verify_local(changed, strategy, result, region, init=init, original_game=game)
+    t_verify = time.perf_counter() - t2
+    if outcome is not None:
+        log(verbose, f"verify ({check_mode}): {outcome.checks[0] if check_mode == 'incremental' else 'all nodes'}; "
+                     f"{t_verify:.4f} s")
+        if not outcome.ok:
+            click.echo("gr1patch: internal error: the patched strategy does not verify:", err=True)
+            click.echo(outcome.report(result), err=True)
+            return EXIT_NEGATIVE
+    else:
+        log(verbose, "verify: skipped (--verify none)")
+
+    verification = {
+        "mode": check_mode,
+        "requested": verify_mode,
+        "ok": None if outcome is None else outcome.ok,
+        "checks": [] if outcome is None else outcome.checks,
+        "time": t_verify,
+    }
+    if report is not None:
+        report.timings["verify"] = t_verify
+        report.timings["command total"] = time.perf_counter() - t0
+        for line in report.lines():
+            log(verbose, line)
+        if report.unchanged:
+            log(verbose, "no node is affected: the strategy is unchanged")
+        data = report.to_json()
+    else:
+        data = {"fallback": {"resynthesized": True, "nodes": fallback_nodes, "time": t_patch},
+                "timings": {"verify": t_verify, "command total": time.perf_counter() - t0}}
+    data["verify"] = verification
     if report_path is not None:
-        write_output(json.dumps(report.to_json(), indent=2) + "\n", report_path)
+        write_output(json.dumps(data, indent=2) + "\n", report_path)
     write_output(WRITERS[fmt](result), output)
+    return 0
+
+
+def _definition1_strategy(game, strategy, name: str, spec_file: str, init: InitMode, no_verify: bool):
+    """The input strategy with a Definition 1 annotation (recomputed when needed), checked.
+
+    gr1c's JSON is recomputed outright; an aut file (no metadata) is taken as
+    ours when it verifies with its annotation and recomputed when only the
+    annotation fails; our own JSON must verify as it is.  None (after a
+    message) when the strategy is not winning.
+    """
+    convention = annotation_convention(strategy)
+    full = None
+    if convention != ANNOTATION_GR1C:
+        if no_verify:
+            return strategy
+        full = verify(game, strategy, init=init)
+        if full.ok:
+            return strategy
+        if convention is not None:  # our own JSON claims Definition 1: a broken one is refused
+            click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec_file}:",
+                       err=True)
+            click.echo(full.report(strategy), err=True)
+            return None
+    plain = verify(game, strategy, init=init, annotation=False)
+    if not plain.ok:
+        click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec_file}:", err=True)
+        click.echo((full or plain).report(strategy), err=True)
+        return None
+    try:
+        recomputed = recompute_annotation(game, strategy)
+    except AnnotationError as e:
+        click.echo(f"{name}: error: cannot recompute a Definition 1 reach annotation: {e}", err=True)
+        return None
+    why = ("it uses gr1c's annotation convention" if convention == ANNOTATION_GR1C
+           else "its annotation is not a Definition 1 reach annotation")
+    click.echo(f"{name}: note: {why}; recomputed the goal modes and reach annotation from the automaton "
+               f"({len(strategy.nodes)} -> {len(recomputed.nodes)} nodes)", err=True)
+    check = verify(game, recomputed, init=init)
+    if not check.ok:  # a bug in recompute_annotation, never the user's
+        click.echo("gr1patch: internal error: the recomputed annotation does not verify:", err=True)
+        click.echo(check.report(recomputed), err=True)
+        return None
+    return recomputed

@@ -244,15 +244,19 @@ def test_strategy_that_does_not_verify(nominal, tmp_path):
     assert not out.exists()
 
 
-def test_gr1c_annotation_convention_is_refused(nominal, tmp_path):
+def test_gr1c_annotation_convention_is_recomputed(nominal, tmp_path):
+    """A JSON marked as gr1c's: its modes/rgrad are ignored and recomputed."""
     s = strategy_of(nominal, SPEC.read_text())
     s.extra["annotation"] = "gr1c"
+    top = max(n.rgrad for n in s.nodes)
+    for n in s.nodes:
+        n.rgrad = top - n.rgrad  # scrambled: not Definition 1 any more
     p = write(tmp_path, "g.json", write_json(s))
     out = tmp_path / "p.json"
     r = run(["patch", SPEC, "-a", p, "-e", EDC, "-o", out])
-    assert r.exit_code == 1, r.output
-    assert "gr1c" in r.output
-    assert not out.exists()
+    assert r.exit_code == 0, r.output
+    assert "gr1c's annotation convention" in r.output and "recomputed" in r.output
+    assert verifies(BLOCKED.read_text(), out)
 
 
 CORRIDOR = """\
@@ -286,3 +290,112 @@ def test_max_grow_zero_on_a_trial_that_needs_growth(nominal, tmp_path):
     assert not out.exists()
     r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--max-grow", "1"])
     assert r.exit_code == 0, r.output
+
+
+# ------------------------------------------------------------ gr1c strategies as input
+
+STRATEGIES = Path(__file__).resolve().parent / "strategies"
+COUNTER_EDC = "1\n2\n3\nrelax 1 3\nrestrict 2 3\n"  # the way up must jump from 1 to 3
+
+
+def counter_changed():
+    from gr1patch.grammar import parse_edc
+    from gr1patch.solver.changes import apply_changes
+
+    spec = parse_spec((STRATEGIES / "counter.spc").read_text(), "counter.spc")
+    game = compile_spec(spec)
+    return spec, game, apply_changes(game, parse_edc(COUNTER_EDC, spec, "<edc>"))
+
+
+def test_gr1c_aut_strategy_is_patched(tmp_path):
+    e = write(tmp_path, "c.edc", COUNTER_EDC)
+    out = tmp_path / "p.json"
+    r = run(["patch", STRATEGIES / "counter.spc", "-a", STRATEGIES / "counter_gr1c.aut", "-e", e, "-o", out])
+    assert r.exit_code == 0, r.output
+    assert "recomputed the goal modes and reach annotation" in r.output
+    spec, _, changed = counter_changed()
+    result = read_strategy(out.read_text(), str(out), spec)
+    v = verify(changed, result)
+    assert v.ok, v.report(result)
+    assert not [n for n in result.nodes for w in n.trans if (n.state, result.nodes[w].state) == ((2,), (3,))]
+
+
+def test_gr1c_aut_strategy_that_is_not_winning(tmp_path):
+    e = write(tmp_path, "c.edc", COUNTER_EDC)
+    out = tmp_path / "p.json"
+    r = run(["patch", STRATEGIES / "counter.spc", "-a", STRATEGIES / "counter_gr1c_stuck.aut", "-e", e,
+             "-o", out])
+    assert r.exit_code == 1, r.output
+    assert "not a valid annotated strategy" in r.output and "objective" in r.output
+    assert not out.exists()
+
+
+# ------------------------------------------------------------ --verify and --fallback
+
+
+@pytest.mark.parametrize("mode", ["full", "incremental", "none"])
+def test_verify_modes(nominal, tmp_path, mode):
+    out, rep = tmp_path / "p.json", tmp_path / "r.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--verify", mode, "--report", rep, "-v"])
+    assert r.exit_code == 0, r.output
+    assert verifies(BLOCKED.read_text(), out)
+    v = json.loads(rep.read_text())["verify"]
+    assert v["mode"] == mode
+    if mode == "none":
+        assert v["ok"] is None and "skipped" in r.output
+    else:
+        assert v["ok"] is True
+    if mode == "incremental":
+        assert v["checks"][0].startswith("incremental:")
+
+
+def test_incremental_verify_is_full_without_a_verified_input(nominal, tmp_path):
+    rep = tmp_path / "r.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "--no-verify", "--report", rep])
+    assert r.exit_code == 0, r.output
+    assert json.loads(rep.read_text())["verify"]["mode"] == "full"
+
+
+@pytest.mark.parametrize("mode", ["full", "incremental"])
+def test_patched_strategy_that_does_not_verify_is_not_written(nominal, tmp_path, monkeypatch, mode):
+    import gr1patch.cli.patch as cli_patch
+
+    real = cli_patch.patch_strategy
+
+    def broken(*args, **kw):
+        result, changed, report = real(*args, **kw)
+        victim = next(n for n in result.nodes if len(n.trans) > 1)
+        victim.trans.pop()
+        return result, changed, report
+
+    monkeypatch.setattr(cli_patch, "patch_strategy", broken)
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--verify", mode])
+    assert r.exit_code == 1, r.output
+    assert "internal error: the patched strategy does not verify" in r.output
+    assert "missing-move" in r.output
+    assert not out.exists()
+
+
+def test_fallback_resynthesizes_when_no_local_patch(nominal, tmp_path):
+    out, rep = tmp_path / "p.json", tmp_path / "r.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--max-grow", "0", "--fallback",
+             "--report", rep])
+    assert r.exit_code == 0, r.output
+    assert "no local patch" in r.output and "--fallback: resynthesized globally" in r.output
+    assert verifies(BLOCKED.read_text(), out)
+    data = json.loads(rep.read_text())
+    assert data["fallback"]["resynthesized"] is True
+    assert data["fallback"]["nodes"] == len(strategy_of(out, BLOCKED.read_text()).nodes)
+    assert data["verify"]["mode"] == "full" and data["verify"]["ok"] is True
+
+
+def test_fallback_with_an_unrealizable_changed_game(tmp_path):
+    spec = write(tmp_path, "c.spc", CORRIDOR)
+    a = synth(spec, tmp_path / "a.json")
+    e = write(tmp_path, "cut.edc", "1\n2\n3\nblocksys 2\n")
+    out = tmp_path / "p.json"
+    r = run(["patch", spec, "-a", a, "-e", e, "-o", out, "--fallback"])
+    assert r.exit_code == 1, r.output
+    assert "unrealizable" in r.output and "nothing to resynthesize" in r.output
+    assert not out.exists()
