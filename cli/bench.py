@@ -90,3 +90,24 @@ def table1(trials: int, seed: int, repeat: int, configs_text: str, blocks: str, 
     if plot_path is not None:
         t1.plot(results, plot_path)
         click.echo(f"Figure 2: {plot_path}")
+
+
+@bench.command("patch-scaling")
+@click.option("--sizes", default="32,256", show_default=True, metavar="N,N,...",
+              help="World sizes (N x N, obstacle-free).  256 takes about a minute to parse and compile.")
+@click.option("--runs", type=click.IntRange(min=1), default=7, show_default=True,
+              help="Timed runs per block (median).")
+@click.option("--blocks", type=click.IntRange(min=1), default=5, show_default=True,
+              help="Blocked cells per size.")
+def patch_scaling(sizes: str, runs: int, blocks: int) -> None:
+    """Warm patch step on an N x N gridworld with a 3x3 N: cost vs world size."""
+    from gr1patch.solver import bench_patch
+
+    try:
+        ns = [int(x) for x in sizes.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"{sizes!r}: expected sizes like 32,256", param_hint="--sizes")
+    if not ns or min(ns) < 8:
+        raise click.BadParameter("sizes must be >= 8", param_hint="--sizes")
+    results = [bench_patch.run_size(n, runs=runs, blocks=blocks) for n in ns]
+    click.echo(bench_patch.format_report(results), nl=False)

@@ -229,4 +229,6 @@ def apply_changes(game: Game, changes: EdgeChanges) -> Game:
         timings={},
     )
     changed.__dict__["_state_coder"] = c
+    if "_eq" in game.__dict__ and changed.__dict__.get("_eq", 0) is None:
+        changed._eq = game._eq  # same manager and bits: the renaming relation is shared
     return changed

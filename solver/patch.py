@@ -79,6 +79,11 @@ from .synth import Ranking, _least_rank_moves, next_mode, ranking
 from .verify import verify, verify_local
 
 
+#: A PatchSession multiplies the ranks by this when it starts, leaving room
+#: for the local ranks of later patches between existing ranks.
+RANK_SPACING = 16
+
+
 class PatchError(Exception):
     """No patch found (exit 1): names the goal mode and why."""
 
@@ -198,6 +203,7 @@ class _Local:
     ranks: Ranking | None = None
     iterations: int = 0
     seeds: list[tuple[int, ...]] = field(default_factory=list)
+    step: int = 1  # local rank l -> RA2 m_* + l * step
 
 
 class _LocalGame:
@@ -598,11 +604,18 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
 
     # Line 20 of Algorithm 2, additively: make room for the local ranks
     # 1..L above m_* and below m* (module docstring).
+    # The gaps between ranks are used where they exist (a PatchSession
+    # spreads the ranks by RANK_SPACING when it starts), so the shift, which
+    # scans the mode's nodes, is rare.
     shift: dict[int, int] = {}
     for mode, p in locals_.items():
         m_local = len(p.ranks.upto) - 1
         shift[mode] = 0
-        if p.m_star is not None and p.m_low + m_local >= p.m_star:
+        if p.m_star is None:
+            p.step = RANK_SPACING
+        elif p.m_low + m_local < p.m_star:
+            p.step = max(1, (p.m_star - p.m_low) // (m_local + 1))
+        else:
             delta = shift[mode] = p.m_low + m_local + 1 - p.m_star
             for i, n in enumerate(nodes):
                 if n.mode == mode and n.rgrad >= p.m_star and i not in p.replaced:
@@ -629,7 +642,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
         j = created.get(key)
         if j is not None:
             return j
-        rank = p.m_low + p.ranks.rank_of(game, c.cube(state))
+        rank = p.m_low + p.step * p.ranks.rank_of(game, c.cube(state))
         if v is not None:  # the replaced node's id is reused
             j = v
             n = index.node(j)
@@ -659,7 +672,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             j, p = queue.popleft()
             node = nodes[j]
             env_moves, sys_here = local.moves_at(node.state)
-            local_rank = node.rgrad - p.m_low
+            local_rank = (node.rgrad - p.m_low) // p.step
             moves = env_moves & sys_here
             good = _least_rank_moves(game, moves, p.ranks.upto_primed, local_rank, env_moves)
             if good == false and env_moves != false:
@@ -857,6 +870,16 @@ class PatchSession:
         self.reports: list[PatchReport] = []
         self._index: _Index | None = None
 
+    def prepare(self) -> None:
+        """Build the session's own copy of the automaton and its index
+        (O(nodes); done by the first ``apply`` if not called before)."""
+        if self._index is None:
+            s = self.strategy
+            k = RANK_SPACING
+            copy = Strategy(s.env, s.sys, [Node(n.state, n.mode, k * n.rgrad if n.rgrad > 0 else n.rgrad,
+                                                n.initial, list(n.trans)) for n in s.nodes], dict(s.extra))
+            self._index = _Index(copy, own=True)
+
     def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool | str = True) -> PatchReport:
         """Patch the current strategy; on PatchError nothing changes.
 
@@ -864,11 +887,7 @@ class PatchSession:
         copied on write during the patch so the previous automaton stays
         intact for ``verify_local`` (a list copy, no node copies).
         """
-        if self._index is None:
-            s = self.strategy
-            copy = Strategy(s.env, s.sys, [Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
-                                           for n in s.nodes], dict(s.extra))
-            self._index = _Index(copy, own=True)
+        self.prepare()
         index = self._index
         before = self.strategy
         if check:

@@ -1,0 +1,108 @@
+"""World-size scaling of the warm patch step (issue 5, Performance).
+
+An obstacle-free R x R gridworld (built directly as a :class:`World`: the
+generator's realizability check is slow for large worlds), its nominal
+strategy, then, per run, a new static obstacle on a cell the strategy
+visits with the 3x3 N around it, patched warm (compiled game in memory)
+through :class:`PatchSession` (the index is kept; ``check=False``, the
+result is verified outside the timed region).  Each run patches a fresh
+session on the nominal strategy, so every run does the same work; the
+median over runs is reported per size, and the ratio of each size to the
+smallest.  Target: 256x256 within 2x of 32x32 (cost grows with N, not
+with the world).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import dataclass, field
+
+from gr1patch.compiler.cache import compile_text
+from gr1patch.grammar import parse_edc
+from gr1patch.specs.gridworld import World, edc_text, visited_cells, world_spec
+
+from .automaton import Node, Strategy
+from .patch import PatchSession
+from .synth import synthesize
+from .verify import verify
+
+
+@dataclass
+class SizeResult:
+    size: int
+    nodes: int
+    setup: float  # parse + compile + synthesize, s
+    cells: list = field(default_factory=list)
+    times: list = field(default_factory=list)  # warm patch step per run, s
+    grow: list = field(default_factory=list)
+    verified: bool = True
+
+    @property
+    def median(self) -> float:
+        return statistics.median(self.times)
+
+
+def open_world(size: int) -> World:
+    """An obstacle-free size x size world: I bottom-left, goals in the two right
+    corners, the obstacle's base E at (1, 1), so that its domain box (anchored
+    at 0, FORMATS/gridworld) stays 3x3 and N (robot cells of the 3x3 block x
+    every obstacle position of the domains) has the same size in every world."""
+    n = size
+    return World(n, n, frozenset(), (n - 1, 0), ((n - 1, n - 1), (0, n - 1)), (1, 1))
+
+
+def _copy(s: Strategy) -> Strategy:
+    return Strategy(s.env, s.sys, [Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans)) for n in s.nodes],
+                    dict(s.extra))
+
+
+def run_size(size: int, runs: int = 7, blocks: int = 5) -> SizeResult:
+    t0 = time.perf_counter()
+    world = open_world(size)
+    text = world_spec(world)
+    spec, game = compile_text(text, f"<open {size}x{size}>")
+    nominal = synthesize(game).strategy
+    res = SizeResult(size, len(nominal.nodes), time.perf_counter() - t0)
+    bad = {world.init, world.base, *world.goals, *world.obstacle_cells}
+    # Cells the strategy visits, not next to I, a goal or the obstacle, spread out.
+    cands = sorted(p for p in visited_cells(nominal)
+                   if all(abs(p[0] - q[0]) + abs(p[1] - q[1]) > 1 for q in bad))
+    step = max(1, len(cands) // blocks)
+    for cell in cands[::step][:blocks]:
+        changes = parse_edc(edc_text(world, cell, 1), spec, "<block.edc>")
+        times = []
+        for _ in range(runs):
+            session = PatchSession(game, _copy(nominal))
+            # the index is built outside the timed step (the session keeps it)
+            session.prepare()
+            t = time.perf_counter()
+            report = session.apply(changes, check=False)
+            times.append(time.perf_counter() - t)
+        if not report.grow_steps and report.unchanged:
+            continue
+        res.cells.append(cell)
+        res.times.append(statistics.median(times))
+        res.grow.append(report.grow_steps)
+        res.verified &= verify(session.game, session.strategy).ok
+    return res
+
+
+def format_report(results: list[SizeResult]) -> str:
+    base = results[0].median
+    lines = [
+        "Warm patch step vs world size (obstacle-free gridworld, 3x3 N, PatchSession, check off)",
+        "",
+        f"{'world':>9}  {'nodes':>6}  {'setup s':>8}  {'blocks':>6}  {'median ms':>9}  "
+        f"{'max ms':>7}  {'grew':>4}  {'ratio':>5}  verified",
+    ]
+    for r in results:
+        lines.append(
+            f"{r.size:>4}x{r.size:<4}  {r.nodes:>6}  {r.setup:>8.1f}  {len(r.times):>6}  "
+            f"{1000 * r.median:>9.2f}  {1000 * max(r.times):>7.2f}  {sum(1 for g in r.grow if g):>4}  "
+            f"{r.median / base:>5.2f}  {'yes' if r.verified else 'NO'}"
+        )
+    lines.append("")
+    lines.append("ratio: median warm patch step / the first size's; per block the median of the runs, "
+                 "then the median over the blocks.")
+    return "\n".join(lines) + "\n"
