@@ -34,7 +34,7 @@ from gr1patch.grammar.ast import (
     fold,
 )
 
-from .bdd import MintermEnumerator, backend_name, new_manager, set_reordering
+from .bdd import MintermEnumerator, and_exists, backend_name, new_manager, set_reordering
 
 
 @dataclass
@@ -97,16 +97,49 @@ class Game:
         return self.bdd.let(assignment, u) if assignment else u
 
     def prime(self, u: Any) -> Any:
-        return self.bdd.let(self._prime_map, u)
+        """``u`` with every current bit renamed to its primed copy."""
+        eq = self._equal_bits()
+        if eq is None:
+            return self.bdd.let(self._prime_map, u)
+        return and_exists(self.bdd, u, eq, self._cur_bits)
 
     def unprime(self, u: Any) -> Any:
-        return self.bdd.let(self._unprime_map, u)
+        """``u`` with every primed bit renamed to its current copy."""
+        eq = self._equal_bits()
+        if eq is None:
+            return self.bdd.let(self._unprime_map, u)
+        return and_exists(self.bdd, u, eq, self._next_bits)
+
+    def _equal_bits(self) -> Any:
+        """The conjunction of ``b <-> b'`` over all bits (cudd renaming), or None (use ``let``).
+
+        Renaming by relational product with this relation,
+        ``prime(u) = exists cur. u & (cur <-> next)``, goes through CUDD's
+        global computed table, so renaming the slowly changing fixpoint
+        iterates reuses earlier work; dd's ``let`` (CUDD's permute or vector
+        compose) starts from scratch on every call: it was 75% of the
+        fixpoint time on the 512x512 gridworld, and this 10 times cheaper.
+        Small when each bit sits near its primed copy; if the order has
+        pulled them apart (the relation is large), ``let`` is used.
+        """
+        if self._eq is None:
+            if backend_name(self.bdd) != "cudd":
+                self._eq = False
+            else:
+                bdd = self.bdd
+                eq = bdd.true
+                for a, b in zip(reversed(self._cur_bits), reversed(self._next_bits)):
+                    eq &= bdd.apply("equiv", bdd.var(a), bdd.var(b))
+                self._eq = eq if eq.dag_size <= 8 * max(1, len(self._cur_bits)) + 2 else False
+        return None if self._eq is False else self._eq
 
     def __post_init__(self) -> None:
         cur = self.x_bits + self.y_bits
         nxt = self.xp_bits + self.yp_bits
         self._prime_map = dict(zip(cur, nxt))
         self._unprime_map = dict(zip(nxt, cur))
+        self._cur_bits, self._next_bits = cur, nxt
+        self._eq: Any = None
         # (offset, mask, low) per variable: a code over xp_bits + yp_bits
         # is every variable's bits, LSB first, in ENV-then-SYS order.
         fields, off = [], 0
@@ -311,22 +344,43 @@ def conjoin(bdd: Any, parts: Iterable[Any]) -> Any:
     return reduce(lambda a, b: a & b, parts, bdd.true)
 
 
+# Sift once after compiling when the transition relations are this large
+# (``reorder=None`` on cudd; see ``compile_spec``).
+AUTO_REORDER_NODES = 8192
+
+
 def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = None) -> Game:
     """Lower ``spec`` to a ``Game`` on a fresh BDD manager.
 
-    ``reorder``: CUDD dynamic reordering while compiling (default on for
-    cudd, off for autoref, which is 10-15x slower with it on).  Reordering is
-    switched off afterwards so fixpoints and enumeration see a stable order.
+    Each bit is declared next to its primed copy, and on cudd the pair is
+    grouped so that reordering keeps it adjacent (cheap renaming, see
+    ``Game.prime``).  ``reorder``:
+
+    - ``None`` (default): on cudd, compile in the declared order and, if
+      ENVTRANS and SYSTRANS together exceed ``AUTO_REORDER_NODES`` nodes,
+      sift once (arbiter(9) in the declared order: 52,890 nodes, sifted
+      293, fixpoint 200 s -> 0.03 s); small relations keep the declared
+      order, which made the gridworld fixpoints 4 times faster than
+      CUDD's dynamic reordering did (1024x1024 corpus gridworld).  On
+      autoref: off (10-15x slower with it on).
+    - ``True``: dynamic reordering while compiling (the earlier default).
+    - ``False``: the declared order, never reordered.
+
+    Reordering is off afterwards so fixpoints and enumeration see a
+    stable order.
     """
     t0 = time.perf_counter()
     bdd = new_manager(backend)
     name = backend_name(bdd)
-    if reorder is None:
-        reorder = name == "cudd"
+    auto = reorder is None and name == "cudd"
     set_reordering(bdd, False)
     env_vars = _declare(bdd, spec.env_vars)
     sys_vars = _declare(bdd, spec.sys_vars)
-    set_reordering(bdd, reorder)
+    if name == "cudd":
+        for v in env_vars + sys_vars:
+            for b in v.bits:
+                bdd.group({b: 2})
+    set_reordering(bdd, bool(reorder))
     lower = _Lowering(bdd, {v.name: v for v in env_vars + sys_vars})
 
     care_x = _domain(bdd, env_vars, False)
@@ -343,6 +397,8 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
     if not sys_goals and not spec.reach:
         sys_goals = [care_x & care_y]
     set_reordering(bdd, False)
+    if auto and env_trans.dag_size + sys_trans.dag_size > AUTO_REORDER_NODES:
+        bdd.reorder()
 
     game = Game(
         bdd=bdd,
