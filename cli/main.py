@@ -57,3 +57,5 @@ from . import patch  # noqa: E402
 cli.add_command(patch.patch)
 from . import bench  # noqa: E402
 cli.add_command(bench.bench)
+from . import bench_synth  # noqa: E402
+bench.bench.add_command(bench_synth.synth)
