@@ -214,7 +214,7 @@ class _LocalGame:
     relational products of the local fixpoint only see N's moves.
     """
 
-    def __init__(self, changed: Game, region: Any, region_states: list[tuple[int, ...]]):
+    def __init__(self, changed: Game, region: Any, region_states: list[tuple[int, ...]] | None):
         self.game = changed
         self.bdd = bdd = changed.bdd
         self.coder: StateCoder = coder(changed)
@@ -319,6 +319,8 @@ class _Index:
     def nodes_in(self, local_or_game: Any, u: Any, states: list | None = None) -> list[int]:
         """Nodes whose state lies in the set ``u`` (enumerating the smaller side)."""
         c = coder(local_or_game)
+        if states is not None and len(states) > len(self.nodes):
+            states = None  # fewer nodes than states: scan the nodes instead
         if states is None:
             if u == c.false:
                 return []
@@ -442,7 +444,9 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
                 why = "the changed game is realizable, but the local problem is lost at maximal N"
             raise PatchError(f"{failure}, and N cannot grow further ({game.count(region)} states): {why}")
         region = bigger
-        local = _LocalGame(changed, region, c.states(region & game.care))
+        # The grown N is known only as a BDD: nodes_in enumerates whichever
+        # side is smaller (N's states or the automaton's nodes).
+        local = _LocalGame(changed, region, None)
         steps += 1
     report.grow_steps = steps
     report.n_states_final = game.count(region)
