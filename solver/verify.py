@@ -50,8 +50,6 @@ import networkx as nx
 
 from gr1patch.grammar.ast import InitMode
 
-from gr1patch.compiler.bdd import and_exists
-
 from .automaton import Strategy
 
 MAX_PER_KIND = 20
@@ -196,25 +194,40 @@ def _between(p: int, q: int, n: int) -> list[int]:
 
 
 class _GoalTable:
-    """``state |= u`` for a BDD ``u`` over current-state bits, cached by the
-    values of the variables in ``u``'s support (goals read few variables, so
-    a handful of BDD evaluations serve every node)."""
+    """``state |= u`` for a BDD ``u`` over current-state bits, fast per node.
 
-    def __init__(self, game: Any, u: Any):
-        support = game.bdd.support(u)
+    Only the variables in ``u``'s support matter.  When ``u`` has at most
+    ``limit`` satisfying valuations of them (a goal cell, a neighbourhood),
+    they are enumerated once into a set and a test is a tuple lookup;
+    otherwise each distinct valuation is evaluated once with ``let``.
+    """
+
+    def __init__(self, game: Any, u: Any, limit: int = 4096):
+        bdd = game.bdd
+        support = bdd.support(u)
         self.game = game
         self.u = u
         self.index = [k for k, v in enumerate(game.variables) if any(b in support for b in v.bits)]
-        self.support = support
+        variables = [game.variables[k] for k in self.index]
+        self.bits = [b for v in variables for b in v.bits]
         self.cache: dict[tuple[int, ...], bool] = {}
+        self.sat: set[tuple[int, ...]] | None = None
+        if u == bdd.false:
+            self.sat = set()
+        elif u == bdd.true:
+            self.index, self.sat = [], {()}
+        elif bdd.count(u, nvars=len(self.bits)) <= limit:
+            self.sat = {game._decode(variables, a, False) for a in bdd.pick_iter(u, care_vars=self.bits)}
 
     def __call__(self, state: tuple[int, ...]) -> bool:
-        key = tuple(state[k] for k in self.index)
+        key = tuple([state[k] for k in self.index])
+        if self.sat is not None:
+            return key in self.sat
         r = self.cache.get(key)
         if r is None:
-            full = self.game.state_assignment(state)
-            part = {b: x for b, x in full.items() if b in self.support}
-            r = self.cache[key] = self.game.bdd.let(part, self.u) == self.game.bdd.true
+            game = self.game
+            part = game._assign([game.variables[k] for k in self.index], key, False)
+            r = self.cache[key] = game.bdd.let(part, self.u) == game.bdd.true
         return r
 
 
@@ -596,16 +609,15 @@ def changed_states(original: Any, changed: Any) -> Any:
 
 
 def _local_precondition(original: Any, changed: Any, region: Any) -> tuple[str | None, Any]:
-    """``(None, extra)`` if incremental checking applies, else ``(why, None)``.
+    """``(None, outside)`` if incremental checking applies, else ``(why, None)``.
 
     It applies when ``changed`` has the variables, initial conditions and
-    goals of ``original`` and its transitions differ only out of states in
-    ``region`` (N) -- apart from states no node of a valid automaton for
-    ``original`` can carry: neither initial (ENVINIT & SYSINIT) nor the
-    target of any transition of ``original``.  (A ``blocksys`` of a cell
-    also changes the moves out of the obstacle cells, where the robot never
-    is.)  ``extra`` is the set of occupiable changed states outside N; they
-    are re-checked like N when there are few of them.
+    goals of ``original``.  ``outside`` is the set of states outside
+    ``region`` (N) whose outgoing transitions changed: empty when the
+    changes only touch transitions out of N (the intended case); otherwise
+    the nodes carrying such states are re-checked as well (a ``blocksys``
+    of a cell also changes the moves out of obstacle cells, which no node
+    carries).
     """
     if original.bdd is not changed.bdd:
         return "the two games do not share a BDD manager", None
@@ -622,17 +634,7 @@ def _local_precondition(original: Any, changed: Any, region: Any) -> tuple[str |
     )
     if not same:
         return "the changed game has other initial conditions or goals", None
-    bdd = original.bdd
-    outside = changed_states(original, changed) & ~region
-    if outside == bdd.false:
-        return None, outside
-    # Occupiable: initial, or entered by some transition of the original game.
-    entered = original.unprime(
-        and_exists(bdd, original.env_trans & original.prime(outside), original.sys_trans,
-                   original.x_bits + original.y_bits)
-    )
-    extra = outside & (entered | (original.env_init & original.sys_init))
-    return None, extra
+    return None, changed_states(original, changed) & ~region
 
 
 def _key(node) -> tuple:
@@ -656,22 +658,21 @@ def verify_local(
     states containing the neighbourhood N of the change (the ``.edc``'s N
     suffices; the grown N is fine too).  Checked here, symbolically
     (``_local_precondition``): the two games share variables, initial
-    conditions and goals, and their transition relations differ only on
-    transitions *out of* states in N -- or out of states outside N that no
-    node of a valid automaton can carry (neither initial nor entered by any
-    transition of the original game: a ``blocksys`` of a cell also changes
-    the moves out of obstacle cells, where the robot never is).  Occupiable
-    changed states outside N, when there are at most as many as nodes, are
-    re-checked as if they were in N.  ``.edc`` files meet this when every
-    changed edge starts in N (``restrict``/``relax`` with S1 in N,
-    ``blocksys``/``blockenv`` of a value entered only from N).  Otherwise,
-    or without ``old_strategy``/``original_game``, the full ``verify`` runs
-    and ``checks[0]`` says why.
+    conditions and goals, and D -- the states whose outgoing transitions
+    differ, ``exists next. (T xor T')`` -- lies in N.  ``.edc`` files meet
+    this when every changed edge starts in N (``restrict``/``relax`` with
+    S1 in N, ``blocksys``/``blockenv`` of a value entered only from N).
+    When D leaves N, the nodes whose state lies in D \\ N are re-checked
+    as well (a ``blocksys`` of a cell also changes the moves out of the
+    obstacle cells, which no node carries, so this costs nothing there);
+    when they are more than half the automaton, or ``old_strategy`` /
+    ``original_game`` is missing, or initial conditions or goals differ,
+    the full ``verify`` runs instead and ``checks[0]`` says why.
 
     What is re-checked (the same per-node and per-edge checks as ``verify``,
     shared code): nodes are matched to old nodes by their (state, mode) key
     (unique in both automata); a new node is *touched* if it is unmatched,
-    its state lies in N, it is listed in ``touched_nodes``, or it differs
+    its state lies in N (or D), it is listed in ``touched_nodes``, or it differs
     from its old node in successor keys, initial flag, or ``rgrad == 0``,
     or its old node was unreachable.  Then:
 
@@ -686,18 +687,25 @@ def verify_local(
 
     Why that suffices: an untouched node has the same state, mode, successor
     states and annotation (up to order) as a node of the old automaton, its
-    state is outside N so ENVTRANS/SYSTRANS out of it are the original ones
-    (precondition), and goals are unchanged; the strategy check and
+    state is not in D so ENVTRANS/SYSTRANS out of it are the original ones,
+    and goals are unchanged; the strategy check and
     Definition 1 are per node / per edge and read only these, so they keep
     the old (passing) verdict.  A bad cycle made only of untouched nodes
     would be a cycle of the old automaton with the same goal labels,
     reachable there (unreachable old nodes count as touched), which the old
-    ``verify`` excluded; so every bad cycle meets a touched node.  The cost
-    is the BDD work on the touched nodes plus O(nodes + edges) of Python
-    dictionary and list work for the matching; the SCC search (networkx,
-    O(nodes + edges) of the part searched) only sees the cycles through
-    touched nodes, so it stays proportional to the patch when the goals cut
-    the automaton's cycles.
+    ``verify`` excluded; so every bad cycle meets a touched node.
+
+    Cost: the BDD work (ENVTRANS/SYSTRANS cofactors, cubes) only on the
+    touched nodes, plus two BDD operations on the whole relations for D;
+    the rest is O(nodes + edges) Python list and dict work (matching, the
+    rank-order comparison, reachability, membership in N and D, goal
+    labels looked up in tables enumerated once per goal).  The SCC check
+    (networkx, O(nodes + edges) of the graph it is given) runs only on the
+    nodes of goal-free cycles through touched nodes; the forward search
+    that finds them may walk much of the automaton (a play leaves N and
+    avoids goal i until it reaches it), at one table lookup per node.
+    Rerunning the SCC check on the whole automaton would cost the same
+    order; the restriction saves the networkx graph construction.
     """
     init = InitMode(init) if not isinstance(init, InitMode) else init
     why = None
@@ -706,11 +714,12 @@ def verify_local(
     elif original_game is None:
         why = "no original game given"
     else:
-        why, extra = _local_precondition(original_game, changed_game, region)
-        if why is None and extra != changed_game.false and changed_game.count(extra) > len(new_strategy.nodes):
-            n = changed_game.count(extra)
-            why = (f"the changes alter transitions out of {n} occupiable state(s) outside N "
-                   f"(more than the {len(new_strategy.nodes)} nodes)")
+        why, outside = _local_precondition(original_game, changed_game, region)
+        if why is None:
+            moved = _nodes_in(changed_game, outside, new_strategy)
+            if 2 * len(moved) > len(new_strategy.nodes):
+                why = (f"the changes alter transitions out of the states of {len(moved)} of the "
+                       f"{len(new_strategy.nodes)} nodes outside N")
         if why is None and (old_strategy.env != new_strategy.env or old_strategy.sys != new_strategy.sys):
             why = "the old and new strategies declare different variables"
     if why is not None:
@@ -758,7 +767,7 @@ def verify_local(
     c.edges()
     in_region = set(_nodes_in(game, region, new_strategy))
     touched = set(in_region)
-    touched.update(_nodes_in(game, extra, new_strategy))
+    touched.update(moved)
     touched.update(v for v in touched_nodes if 0 <= v < len(new))
     for v, node in enumerate(new):
         if v in touched:
@@ -816,25 +825,15 @@ def _cmp(a, b) -> int:
 
 
 def _nodes_in(game: Any, u: Any, strategy: Strategy) -> list[int]:
-    """Nodes whose state lies in the set ``u`` (enumerating the smaller side)."""
+    """Nodes (with a well-formed state) whose state lies in the set ``u``."""
     if u == game.false:
         return []
-    if game.count(u) <= len(strategy.nodes):
-        by_state: dict[tuple, list[int]] = {}
-        for i, n in enumerate(strategy.nodes):
-            by_state.setdefault(tuple(n.state), []).append(i)
-        out: list[int] = []
-        for s in game.states(u):
-            out.extend(by_state.get(s, ()))
-        return sorted(out)
-    return [
-        i
-        for i, n in enumerate(strategy.nodes)
-        if len(n.state) == len(game.variables)
-        and all(isinstance(x, int) and not isinstance(x, bool) and v.low <= x <= v.high
-                for v, x in zip(game.variables, n.state))
-        and game.restrict(u, game.state_assignment(n.state)) == game.true
-    ]
+    table = _GoalTable(game, u)
+    n_vars = len(game.variables)
+    # (a state outside the domains is never in ``u``'s enumerated set; on
+    # the ``let`` path it may be misread, but such a node is re-checked
+    # anyway: it cannot match a node of the valid old automaton)
+    return [i for i, n in enumerate(strategy.nodes) if len(n.state) == n_vars and table(n.state)]
 
 
 def _report_missing_init(res, game, missing, care_vars, decode, var_names, message) -> None:

@@ -16,7 +16,7 @@ from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.patch import patch
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.automaton import Node, Strategy
-from gr1patch.solver.verify import _local_precondition, changed_states, verify, verify_local
+from gr1patch.solver.verify import _local_precondition, _nodes_in, changed_states, verify, verify_local
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
 SPEC = EXAMPLES / "gridworld.spc"
@@ -58,10 +58,11 @@ def test_good_patch_accepted_incrementally(patched):
 def test_precondition_holds_for_the_edc(patched):
     """blocksys also changes the moves out of obstacle cells (outside N),
     but no node can be there: the occupiable changed states lie in N."""
-    game, changed, _, _, region = patched
-    why, extra = _local_precondition(game, changed, region)
-    assert why is None and extra == game.false
-    assert (changed_states(game, changed) & ~region) != game.false
+    game, changed, old, new, region = patched
+    why, outside = _local_precondition(game, changed, region)
+    assert why is None and outside == changed_states(game, changed) & ~region
+    assert outside != game.false
+    assert _nodes_in(game, outside, old) == _nodes_in(game, outside, new) == []
 
 
 def test_unchanged_strategy_accepted_against_itself(patched):
@@ -148,11 +149,11 @@ def test_change_outside_n_falls_back_to_full_verify():
     spec = parse_spec(FREE, "<free>")
     game = compile_spec(spec)
     old = synthesize(game).strategy
-    changes = parse_edc("0\nblocksys 3\n", spec, "<edc>")  # enterable from every state
+    changes = parse_edc("7\nblocksys 3\n", spec, "<edc>")  # enterable from every state
     changed = apply_changes(game, changes)
     region = neighbourhood_bdd(game, changes)
     r = verify_local(changed, old, old, region, original_game=game)
-    assert r.checks[0].startswith("full (incremental not applicable: the changes alter transitions")
+    assert r.checks[0].startswith("full (incremental not applicable: the changes alter transitions out of")
     assert r.kinds() == verify(changed, old).kinds()
 
 
