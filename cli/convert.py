@@ -2,13 +2,20 @@
 
 from __future__ import annotations
 
+import sys
+
 import click
+
+from gr1patch.compiler import compile_spec
 
 from gr1patch.grammar import parse_spec_file
 from gr1patch.grammar.errors import InputError
-from gr1patch.solver.formats import WRITERS, detect_format, read_strategy
+from gr1patch.solver.annotate import AnnotationError, recompute_annotation
+from gr1patch.solver.formats import WRITERS, check_variables, detect_format, read_strategy
+from gr1patch.solver.verify import mark_initial, verify
 
-from .common import guarded, read_input, write_output
+from .common import EXIT_NEGATIVE, guarded, read_input, write_output
+from .verify import _aut_version
 
 
 @click.command("convert")
@@ -25,11 +32,16 @@ from .common import guarded, read_input, write_output
 @click.option("--spec", "spec_path", default=None, metavar="SPEC",
               help="Specification the strategy belongs to: required for aut input "
                    "(aut does not name variables); for JSON, its variables are checked.")
+@click.option("--recompute-annotation", "recompute", is_flag=True,
+              help="Replace the goal modes and reach annotation by a Definition 1 annotation "
+                   "computed from the automaton (for gr1c's strategies; needs --spec).  The "
+                   "strategy must verify without its annotation.")
 @guarded
-def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None) -> None:
+def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, recompute: bool) -> None:
     """Convert STRATEGY (gr1c JSON or aut, auto-detected; - for stdin) to another format.
 
     DOT and txt label states by variable name (from the JSON, or the spec for aut).
+    Exit 0, 1 when --recompute-annotation finds the strategy not winning, 2 on bad input.
     """
     text, name = read_input(strategy)
     if text.strip() and detect_format(text) == "aut" and spec_path is None:
@@ -38,6 +50,38 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None) 
             "give the specification with --spec SPEC",
             name,
         )
+    if recompute and spec_path is None:
+        raise InputError("--recompute-annotation needs the specification: give it with --spec SPEC", name)
     spec = parse_spec_file(spec_path) if spec_path is not None else None
     result = read_strategy(text, name, spec)
+    if recompute:
+        v0 = detect_format(text) == "aut" and _aut_version(text) == 0
+        result = _recompute(result, spec, name, v0)
+        if result is None:
+            sys.exit(EXIT_NEGATIVE)
     write_output(WRITERS[fmt](result), output)
+
+
+def _recompute(strategy, spec, name: str, aut_v0: bool):
+    """The strategy with a recomputed Definition 1 annotation, or None after a
+    message (in its own frame: no BDD outlives the command in a traceback)."""
+    game = compile_spec(spec)
+    check_variables(strategy, spec, name)
+    if aut_v0:
+        n = mark_initial(game, strategy)
+        click.echo(f"{name}: note: aut version 0 has no initial flags: {n} node(s) whose state "
+                   "satisfies ENVINIT & SYSINIT taken as initial", err=True)
+    plain = verify(game, strategy, annotation=False)
+    if not plain.ok:
+        click.echo(f"{name}: error: not a winning strategy for {spec.file}, so it has no reach annotation:",
+                   err=True)
+        click.echo(plain.report(strategy), err=True)
+        return None
+    try:
+        result = recompute_annotation(game, strategy)
+    except AnnotationError as e:
+        click.echo(f"{name}: error: {e}", err=True)
+        return None
+    click.echo(f"{name}: note: recomputed the goal modes and reach annotation "
+               f"({len(strategy.nodes)} -> {len(result.nodes)} nodes)", err=True)
+    return result

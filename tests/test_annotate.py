@@ -116,3 +116,49 @@ def test_our_strategies_with_scrambled_annotation(path, seed):
     assert v.ok, v.report(r)
     # The modes our synthesis gives are the simulated ones, so no node is split.
     assert sorted((n.state, n.mode) for n in r.nodes) == sorted((n.state, n.mode) for n in ours.nodes)
+
+
+# ------------------------------------------------------------ gr1patch convert --recompute-annotation
+
+
+def convert(*args):
+    from click.testing import CliRunner
+
+    from gr1patch.cli.main import cli
+
+    return CliRunner().invoke(cli, ["convert", *map(str, args)])
+
+
+def test_convert_recomputes_the_annotation(tmp_path):
+    out = tmp_path / "c.aut"
+    r = convert(STRATEGIES / "counter_gr1c.aut", "--spec", STRATEGIES / "counter.spc",
+                "--recompute-annotation", "-t", "aut", "-o", out)
+    assert r.exit_code == 0, r.output
+    assert "recomputed" in r.output
+    assert out.read_text() == write_aut(read(parse_spec((STRATEGIES / "counter.spc").read_text()),
+                                             "counter_ours.aut"))
+
+
+def test_convert_recompute_of_aut_v0_marks_initial_nodes(tmp_path):
+    out = tmp_path / "f.json"
+    r = convert(STRATEGIES / "follow_gr1c_v0.aut", "--spec", STRATEGIES / "follow.spc",
+                "--recompute-annotation", "-o", out)
+    assert r.exit_code == 0, r.output
+    spec, game = load("follow.spc")
+    s = read_strategy(out.read_text(), str(out), spec)
+    assert verify(game, s).ok and s.initial_nodes()
+
+
+def test_convert_recompute_refuses_a_losing_strategy(tmp_path):
+    out = tmp_path / "c.aut"
+    r = convert(STRATEGIES / "counter_gr1c_stuck.aut", "--spec", STRATEGIES / "counter.spc",
+                "--recompute-annotation", "-o", out)
+    assert r.exit_code == 1, r.output
+    assert "objective" in r.output and not out.exists()
+
+
+def test_convert_recompute_needs_the_spec(tmp_path):
+    g = tmp_path / "g.json"
+    assert convert(STRATEGIES / "counter_ours.aut", "--spec", STRATEGIES / "counter.spc", "-o", g).exit_code == 0
+    r = convert(g, "--recompute-annotation")
+    assert r.exit_code == 2 and "--spec" in r.output
