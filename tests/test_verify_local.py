@@ -187,3 +187,30 @@ def test_objective_through_touched_node_without_annotation():
     r = verify_local(changed, old, new, region, annotation=False, original_game=game)
     assert r.checks[0].startswith("incremental")
     assert r.kinds() == {"objective"} == verify(changed, new, annotation=False).kinds()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_mutations_agree_with_full_verify(patched, seed):
+    """Soundness on random single mutations: verify_local fails exactly when verify does."""
+    import random
+
+    rng = random.Random(seed)
+    game, changed, old, new0, region = patched
+    for _ in range(15):
+        new = copy.deepcopy(new0)
+        v = rng.randrange(len(new.nodes))
+        node = new.nodes[v]
+        what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial"])
+        if what == "drop" and node.trans:
+            node.trans.pop(rng.randrange(len(node.trans)))
+        elif what == "redirect" and node.trans:
+            node.trans[rng.randrange(len(node.trans))] = rng.randrange(len(new.nodes))
+        elif what == "rgrad":
+            node.rgrad = rng.randrange(0, max(n.rgrad for n in new.nodes) + 2)
+        elif what == "mode":
+            node.mode = 1 - node.mode
+        else:
+            node.initial = not node.initial
+        full = verify(changed, new)
+        r = local(patched, new)
+        assert r.ok == full.ok, (what, v, r.report(new), full.report(new))
