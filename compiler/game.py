@@ -344,9 +344,24 @@ def conjoin(bdd: Any, parts: Iterable[Any]) -> Any:
     return reduce(lambda a, b: a & b, parts, bdd.true)
 
 
-# Sift once after compiling when the transition relations are this large
-# (``reorder=None`` on cudd; see ``compile_spec``).
-AUTO_REORDER_NODES = 8192
+# ``reorder=None`` on cudd (see ``compile_spec``): sift once after
+# compiling, and keep the new order only if it shrinks ENVTRANS + SYSTRANS
+# at least this many times (the 1024x1024 corpus gridworld: 1,076 -> 538
+# nodes, but its fixpoint 6 s -> 344 s in the sifted order; 1troll: 789 ->
+# 198 and no faster).
+AUTO_REORDER_GAIN = 4.0
+
+
+def _sift_if_much_smaller(bdd: Any, env_trans: Any, sys_trans: Any) -> bool:
+    """One sifting pass; back to the declared order unless it paid off."""
+    before = env_trans.dag_size + sys_trans.dag_size
+    declared = dict(bdd.var_levels)
+    bdd.reorder()
+    after = env_trans.dag_size + sys_trans.dag_size
+    if after * AUTO_REORDER_GAIN <= before:
+        return True
+    bdd.reorder(declared)
+    return False
 
 
 def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = None) -> Game:
@@ -356,12 +371,12 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
     grouped so that reordering keeps it adjacent (cheap renaming, see
     ``Game.prime``).  ``reorder``:
 
-    - ``None`` (default): on cudd, compile in the declared order and, if
-      ENVTRANS and SYSTRANS together exceed ``AUTO_REORDER_NODES`` nodes,
-      sift once (arbiter(9) in the declared order: 52,890 nodes, sifted
-      293, fixpoint 200 s -> 0.03 s); small relations keep the declared
-      order, which made the gridworld fixpoints 4 times faster than
-      CUDD's dynamic reordering did (1024x1024 corpus gridworld).  On
+    - ``None`` (default): on cudd, compile in the declared order, sift
+      once, and keep the sifted order only if ENVTRANS + SYSTRANS shrank
+      ``AUTO_REORDER_GAIN`` times (arbiter(9): 52,890 nodes in the declared
+      order, 293 sifted, fixpoint 200 s -> 0.03 s); otherwise go back to
+      the declared order, which made the gridworld fixpoints 4 times faster
+      than CUDD's dynamic reordering did (1024x1024 corpus gridworld).  On
       autoref: off (10-15x slower with it on).
     - ``True``: dynamic reordering while compiling (the earlier default).
     - ``False``: the declared order, never reordered.
@@ -397,8 +412,8 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
     if not sys_goals and not spec.reach:
         sys_goals = [care_x & care_y]
     set_reordering(bdd, False)
-    if auto and env_trans.dag_size + sys_trans.dag_size > AUTO_REORDER_NODES:
-        bdd.reorder()
+    if auto:
+        _sift_if_much_smaller(bdd, env_trans, sys_trans)
 
     game = Game(
         bdd=bdd,
