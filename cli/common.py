@@ -116,3 +116,23 @@ bdd_option = click.option(
     envvar="GR1PATCH_BDD",
     help="BDD backend (default: cudd when importable, else autoref; env GR1PATCH_BDD).",
 )
+
+
+def _set_reorder(ctx, param, value):
+    # compile_spec reads GR1PATCH_REORDER when no explicit choice is passed,
+    # so the option reaches every compilation the command makes.
+    if value is not None:
+        os.environ["GR1PATCH_REORDER"] = value
+    return value
+
+
+reorder_option = click.option(
+    "--reorder",
+    type=click.Choice(["auto", "on", "off"]),
+    default=None,
+    envvar="GR1PATCH_REORDER",
+    expose_value=False,
+    callback=_set_reorder,
+    help="CUDD variable reordering while compiling: auto (sift once, keep the order if the "
+    "transition relations shrink 4x; default), on (dynamic reordering), off (declared order).",
+)

@@ -24,7 +24,7 @@ from gr1patch.solver.patch import PatchError, patch as patch_strategy
 from gr1patch.solver.synth import Unrealizable, synthesize
 from gr1patch.solver.verify import mark_initial, verify, verify_local
 
-from .common import EXIT_NEGATIVE, bdd_option, guarded, init_option, read_input, write_output
+from .common import EXIT_NEGATIVE, bdd_option, guarded, reorder_option, init_option, read_input, write_output
 from .synth import format_option, load_game, log, verbose_option
 from .verify import _aut_version
 
@@ -37,6 +37,7 @@ from .verify import _aut_version
 @click.option("-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout.")
 @init_option
 @bdd_option
+@reorder_option
 @verbose_option
 @click.option("--max-grow", "max_grow", type=click.IntRange(min=0), default=None,
               help="Growth steps of N allowed when a local problem is lost (default: until N stops growing).")

@@ -17,6 +17,7 @@ from .common import (
     EXIT_OK,
     EXIT_UNREALIZABLE,
     bdd_option,
+    reorder_option,
     guarded,
     init_option,
     read_input,
@@ -82,6 +83,7 @@ def reject_reach(spec) -> None:
 @click.argument("spec_path", metavar="SPEC")
 @init_option
 @bdd_option
+@reorder_option
 @verbose_option
 @guarded
 def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -> None:
@@ -107,6 +109,7 @@ def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -
 @click.option("-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout.")
 @init_option
 @bdd_option
+@reorder_option
 @verbose_option
 @guarded
 def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str | None, verbose: bool) -> None:

@@ -12,7 +12,7 @@ from gr1patch.grammar import parse_spec
 from gr1patch.solver.formats import detect_format, read_strategy
 from gr1patch.solver.verify import mark_initial, verify as verify_strategy
 
-from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, init_option, read_input
+from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, reorder_option, init_option, read_input
 
 
 @click.command("verify")
@@ -24,6 +24,7 @@ from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, init_option, re
                    "strategies, whose mode/rgrad follow another convention.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @bdd_option
+@reorder_option
 @guarded
 def verify(spec_path: str, strategy_path: str, init, no_annotation: bool, as_json: bool,
            bdd: str | None) -> None:

@@ -29,6 +29,20 @@ def default_backend() -> str:
     return "cudd"
 
 
+REORDER_CHOICES = {"auto": None, "on": True, "off": False}
+
+
+def default_reorder() -> bool | None:
+    """``GR1PATCH_REORDER`` (auto, on, off) as compile_spec's ``reorder``; auto is None."""
+    text = os.environ.get("GR1PATCH_REORDER", "auto").strip().lower() or "auto"
+    if text not in REORDER_CHOICES:
+        raise ValueError(
+            f"GR1PATCH_REORDER={text!r} is not a reordering choice; expected one of "
+            + ", ".join(REORDER_CHOICES)
+        )
+    return REORDER_CHOICES[text]
+
+
 def new_manager(backend: str | None = None) -> Any:
     """A fresh BDD manager of the given backend (see ``default_backend``)."""
     name = backend or default_backend()

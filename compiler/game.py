@@ -34,7 +34,7 @@ from gr1patch.grammar.ast import (
     fold,
 )
 
-from .bdd import MintermEnumerator, and_exists, backend_name, new_manager, set_reordering
+from .bdd import MintermEnumerator, and_exists, backend_name, default_reorder, new_manager, set_reordering
 
 
 @dataclass
@@ -381,12 +381,17 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
     - ``True``: dynamic reordering while compiling (the earlier default).
     - ``False``: the declared order, never reordered.
 
+    ``None`` defers to ``GR1PATCH_REORDER`` (``auto``, ``on``, ``off``;
+    the CLI's ``--reorder``).
+
     Reordering is off afterwards so fixpoints and enumeration see a
     stable order.
     """
     t0 = time.perf_counter()
     bdd = new_manager(backend)
     name = backend_name(bdd)
+    if reorder is None:
+        reorder = default_reorder()
     auto = reorder is None and name == "cudd"
     set_reordering(bdd, False)
     env_vars = _declare(bdd, spec.env_vars)

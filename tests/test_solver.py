@@ -250,3 +250,23 @@ def test_compile_text_caches_by_exact_text():
     assert compile_text(COUNTER, "c.spc") is a
     b = compile_text(COUNTER + "\n# edited\n", "c.spc")
     assert b is not a and b[0] == a[0]
+
+
+@pytest.mark.parametrize("choice", ["auto", "on", "off"])
+def test_cli_reorder_choices_give_verified_strategies(tmp_path, choice, monkeypatch):
+    monkeypatch.delenv("GR1PATCH_REORDER", raising=False)
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    out = tmp_path / "s.json"
+    r = run(["synth", str(spec), "--reorder", choice, "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    assert run(["verify", str(spec), str(out), "--reorder", choice]).exit_code == 0
+
+
+def test_cli_bad_reorder_environment_is_exit_2(tmp_path, monkeypatch):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    monkeypatch.setenv("GR1PATCH_REORDER", "sometimes")
+    r = run(["synth", str(spec)])
+    assert r.exit_code == 2
+    assert "auto" in r.output
