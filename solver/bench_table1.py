@@ -425,7 +425,9 @@ def write_csv(results: list[Trial], path_or_file) -> None:
 
 def plot(results: list[Trial], path: str) -> None:
     """Figure 2: global vs patch time per trial (cold), log-log, unity line
-    dashed.  Raises ImportError without matplotlib."""
+    dashed.  Filled markers: the patch with the nominal compile reused
+    (``patch_cached``); hollow: parsing and compiling the spec again
+    (``patch_cold``).  Raises ImportError without matplotlib."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -434,13 +436,18 @@ def plot(results: list[Trial], path: str) -> None:
     fig, ax = plt.subplots(figsize=(6, 5))
     ok = [t for t in results if t.ok]
     markers = "os^Dv<>p"
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for i, label in enumerate(dict.fromkeys(t.config for t in ok)):
         ts = [t for t in ok if t.config == label]
-        ax.scatter([t.global_cold for t in ts], [t.patch_cold for t in ts], marker=markers[i % len(markers)],
-                   s=18, label=f"{label} (density {ts[0].density:g})", alpha=0.8)
-    if ok:
-        lo = min(min(t.global_cold, t.patch_cold) for t in ok) / 2
-        hi = max(max(t.global_cold, t.patch_cold) for t in ok) * 2
+        m, c = markers[i % len(markers)], colors[i % len(colors)]
+        ax.scatter([t.global_cold for t in ts], [t.patch_cached for t in ts], marker=m, color=c,
+                   s=18, label=f"{label}: patch, nominal compile reused", alpha=0.8)
+        ax.scatter([t.global_cold for t in ts], [t.patch_cold for t in ts], marker=m, s=18,
+                   facecolors="none", edgecolors=c, alpha=0.6,
+                   label=f"{label}: patch, parse + compile again")
+    times = [x for t in ok for x in (t.global_cold, t.patch_cold, t.patch_cached) if x]
+    if times:
+        lo, hi = min(times) / 2, max(times) * 2
         ax.plot([lo, hi], [lo, hi], "k--", linewidth=1, label="unity")
         ax.set_xlim(lo, hi)
         ax.set_ylim(lo, hi)
@@ -452,8 +459,8 @@ def plot(results: list[Trial], path: str) -> None:
         axis.set_minor_formatter(NullFormatter())  # minor labels overlap on short decades
     ax.set_xlabel("global resynthesis time (s)")
     ax.set_ylabel("patch time (s)")
-    ax.set_title("Patch vs global resynthesis, cold (parse + compile incl.)", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.set_title("Patch vs global resynthesis of the changed spec (cold)", fontsize=10)
+    ax.legend(fontsize=6, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=150)
     plt.close(fig)
