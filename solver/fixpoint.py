@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 
 from gr1patch.compiler import Game, and_exists
 
@@ -80,23 +80,38 @@ def env_goals_or_true(game: Game) -> list[Any]:
     return game.env_goals if game.env_goals else [game.care]
 
 
-def _goal_iterates(game: Game, z: Any, goal: Any, stats: Stats) -> GoalIterates:
-    """mu Y. \\/_j nu X. (goal & Pre(Z)) | Pre(Y) | (!J_j^e & Pre(X)), with iterates."""
-    bdd = game.bdd
-    env_goals = env_goals_or_true(game)
-    reach_z = goal & pre(game, z, stats)
+def reach_iterates(
+    bdd: Any,
+    pre_of: Callable[[Any], Any],
+    target: Any,
+    env_goals: list[Any],
+    top: Any,
+    region: Any = None,
+    stats: Stats | None = None,
+) -> GoalIterates:
+    """mu Y. \\/_j nu X. target | (Pre(Y) & R) | (!J_j^e & Pre(X) & R), with iterates.
+
+    One row of eq. (3) when ``target`` is ``J_i & Pre(Z)``, ``top`` is Z and
+    there is no region R; the local formula eq. (7), ``Local(B, N)``, when
+    ``target`` is B and R is N.  Each X starts from ``top`` (a greatest
+    fixpoint).
+    """
     it = GoalIterates()
     y = bdd.false
+    guards = [~jg if region is None else ~jg & region for jg in env_goals]
     while True:
-        stats.y_iterations += 1
-        live = reach_z | pre(game, y, stats)
+        if stats is not None:
+            stats.y_iterations += 1
+        progress = pre_of(y)
+        live = target | (progress if region is None else progress & region)
         xs = []
         y_new = bdd.false
-        for jg in env_goals:
-            x = z
+        for guard in guards:
+            x = top
             while True:
-                stats.x_iterations += 1
-                x_new = live | (~jg & pre(game, x, stats))
+                if stats is not None:
+                    stats.x_iterations += 1
+                x_new = live | (guard & pre_of(x))
                 if x_new == x:
                     break
                 x = x_new
@@ -108,6 +123,18 @@ def _goal_iterates(game: Game, z: Any, goal: Any, stats: Stats) -> GoalIterates:
         it.y.append(y)
         it.x.append(xs)
         it.live.append(live)
+
+
+def _goal_iterates(game: Game, z: Any, goal: Any, stats: Stats) -> GoalIterates:
+    """mu Y. \\/_j nu X. (goal & Pre(Z)) | Pre(Y) | (!J_j^e & Pre(X)), with iterates."""
+    return reach_iterates(
+        game.bdd,
+        lambda u: pre(game, u, stats),
+        goal & pre(game, z, stats),
+        env_goals_or_true(game),
+        z,
+        stats=stats,
+    )
 
 
 def winning_set(game: Game, stats: Stats | None = None) -> WinningSet:

@@ -73,7 +73,7 @@ from gr1patch.compiler.bdd import backend_name, set_reordering
 
 from .automaton import Node, Strategy
 from .changes import StateCoder, apply_changes, coder
-from .fixpoint import GoalIterates, Stats, env_goals_or_true
+from .fixpoint import GoalIterates, Stats, env_goals_or_true, reach_iterates
 from .realizability import realizable
 from .synth import Ranking, _least_rank_moves, next_mode, ranking
 from .verify import verify, verify_local
@@ -261,30 +261,9 @@ def local_fixpoint(local: _LocalGame, exits: Any, region: Any, stats: Stats) -> 
     Returns the iterates (as for a goal of the global fixpoint), from which
     the partial reach annotation of Theorem 4 is read.
     """
-    bdd = local.bdd
-    it = GoalIterates()
-    top = exits | region
-    y = bdd.false
-    while True:
-        live = exits | (local.pre(y, stats) & region)
-        y_new = bdd.false
-        xs = []
-        for jg in local.env_goals:
-            x = top
-            not_jg = ~jg & region
-            while True:
-                x_new = live | (not_jg & local.pre(x, stats))
-                if x_new == x:
-                    break
-                x = x_new
-            xs.append(x)
-            y_new |= x
-        if y_new == y:
-            return it
-        y = y_new
-        it.y.append(y)
-        it.x.append(xs)
-        it.live.append(live)
+    return reach_iterates(
+        local.bdd, lambda u: local.pre(u, stats), exits, local.env_goals, exits | region, region
+    )
 
 
 class _Index:
