@@ -351,8 +351,8 @@ class _Checker:
         res.checks.append(f"initial ({init.value})")
         initial_nodes = self.initial_nodes()
         spec = game.spec
-        if init is InitMode.ALL_ENV_EXIST_SYS_INIT:
-            cond = game.env_init & game.sys_init
+        def covered_by_initial_nodes(cond):
+            """States of the initial nodes satisfying ``cond``; the others are reported."""
             covered = bdd.false
             for i in initial_nodes:
                 if holds(i, cond):
@@ -360,6 +360,10 @@ class _Checker:
                 else:
                     res.add("initial", "initial node's state violates ENVINIT & SYSINIT",
                             [i], [named(nodes[i].state)])
+            return covered
+
+        if init is InitMode.ALL_ENV_EXIST_SYS_INIT:
+            covered = covered_by_initial_nodes(game.env_init & game.sys_init)
             missing = game.env_init & ~bdd.exist(game.y_bits, covered)
             _report_missing_init(
                 res, game, missing, game.x_bits, game.decode_env,
@@ -368,14 +372,7 @@ class _Checker:
             )
         elif init is InitMode.ALL_INIT or spec.sys_init is None or spec.env_init is not None:
             cond = game.env_init & game.sys_init & game.care
-            covered = bdd.false
-            for i in initial_nodes:
-                if holds(i, cond):
-                    covered |= game.state_cube(nodes[i].state)
-                else:
-                    res.add("initial", "initial node's state violates ENVINIT & SYSINIT",
-                            [i], [named(nodes[i].state)])
-            missing = cond & ~covered
+            missing = cond & ~covered_by_initial_nodes(cond)
             _report_missing_init(
                 res, game, missing, game.x_bits + game.y_bits, game.decode, self.names,
                 "state satisfying ENVINIT & SYSINIT that is no initial node's state",
