@@ -125,6 +125,8 @@ def measure(kind: str, arg: str, verify_strategy: bool = False,
         if verify_strategy:
             from .verify import verify
 
+            if partial is not None:
+                partial({**out, "note": "verification not finished", **_usage()})
             out["verified"] = "yes" if verify(game, result.strategy).ok else "NO"
     out.update(_usage())
     return out
@@ -178,7 +180,12 @@ def run_instance(kind: str, arg: str, limit: float, verify_strategy: bool = Fals
             row = Row(**{k: d.get(k, getattr(Row(name, ""), k)) for k in COLUMNS})
             if timed_out:
                 row.verdict = "timeout" if row.verdict not in ("realizable", "unrealizable") else row.verdict
-                row.note = f"synthesis over {limit:g} s" if row.synthesis_s is None else f"over {limit:g} s"
+                if row.synthesis_s is None:
+                    row.note = f"synthesis over {limit:g} s"
+                elif row.note == "verification not finished":
+                    row.note = f"verification over {limit:g} s"
+                else:
+                    row.note = f"over {limit:g} s"
             return row
     if timed_out:
         return Row(name, "timeout", note=f"over {limit:g} s")
