@@ -21,12 +21,6 @@ EXIT_BAD_INPUT = 2
 EXIT_UNREALIZABLE = 3
 
 
-def fail_input(message: str) -> None:
-    """Report bad input (no position known) and exit 2."""
-    click.echo(f"gr1patch: error: {message}", err=True)
-    sys.exit(EXIT_BAD_INPUT)
-
-
 def guarded(fn: Callable) -> Callable:
     """Turn InputError into its message and exit code 2, never a traceback."""
 

@@ -82,8 +82,6 @@ class StateCoder:
         self._values: dict[tuple[int, frozenset], Any] = {}
         self._cubes: dict[tuple[tuple[int, ...], bool], Any] = {}
         self.cur_bits = game.x_bits + game.y_bits
-        self.next_bits = game.xp_bits + game.yp_bits
-        self.cur_set = set(self.cur_bits)
         self._enum: MintermEnumerator | None = None
         # (offset, mask, low) per variable in a code over cur_bits
         fields, off = [], 0

@@ -95,7 +95,6 @@ class ModeReport:
     entries: int = 0
     exits: int = 0
     m_star: int | None = None
-    alpha: int = 1  # always 1: the rescaling is the additive ``shift``
     shift: int = 0
     local_iterations: int = 0
     local_states: int = 0
@@ -704,7 +703,6 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
                 entries=len(p.entry_states),
                 exits=len(p.exit_nodes),
                 m_star=p.m_star,
-                alpha=1,
                 shift=shift[mode],
                 local_iterations=p.iterations,
                 local_states=game.count(p.win),
