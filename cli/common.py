@@ -62,6 +62,8 @@ def write_output(text: str, path: str | None) -> None:
             f.write(text)
         return
     directory = target.parent if str(target.parent) else Path(".")
+    if not directory.is_dir():
+        raise InputError(f"cannot write the output: directory {str(directory)!r} does not exist", path)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=directory)
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:

@@ -270,3 +270,11 @@ def test_cli_bad_reorder_environment_is_exit_2(tmp_path, monkeypatch):
     r = run(["synth", str(spec)])
     assert r.exit_code == 2
     assert "auto" in r.output
+
+
+def test_cli_output_into_missing_directory_is_exit_2(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    r = run(["synth", str(spec), "-o", str(tmp_path / "no" / "s.json")])
+    assert r.exit_code == 2
+    assert "does not exist" in r.output
