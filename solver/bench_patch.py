@@ -22,7 +22,6 @@ from gr1patch.compiler.cache import compile_text
 from gr1patch.grammar import parse_edc
 from gr1patch.specs.gridworld import World, edc_text, visited_cells, world_spec
 
-from .automaton import Node, Strategy
 from .patch import PatchSession
 from .synth import synthesize
 from .verify import verify
@@ -52,11 +51,6 @@ def open_world(size: int) -> World:
     return World(n, n, frozenset(), (n - 1, 0), ((n - 1, n - 1), (0, n - 1)), (1, 1))
 
 
-def _copy(s: Strategy) -> Strategy:
-    return Strategy(s.env, s.sys, [Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans)) for n in s.nodes],
-                    dict(s.extra))
-
-
 def run_size(size: int, runs: int = 7, blocks: int = 5) -> SizeResult:
     t0 = time.perf_counter()
     world = open_world(size)
@@ -73,8 +67,12 @@ def run_size(size: int, runs: int = 7, blocks: int = 5) -> SizeResult:
         changes = parse_edc(edc_text(world, cell, 1), spec, "<block.edc>")
         times = []
         for _ in range(runs):
-            session = PatchSession(game, _copy(nominal))
-            # the index is built outside the timed step (the session keeps it)
+            # The session never changes the strategy it is given, so every
+            # run starts from ``nominal`` itself; the index (the session's own
+            # copy of the automaton) is built outside the timed step.  A copy
+            # made here would be freed inside the timed step when the first
+            # apply replaces it: O(nodes) of deallocation, not patch work.
+            session = PatchSession(game, nominal)
             session.prepare()
             t = time.perf_counter()
             report = session.apply(changes, check=False)

@@ -99,6 +99,8 @@ def reach_iterates(
     it = GoalIterates()
     y = bdd.false
     guards = [~jg if region is None else ~jg & region for jg in env_goals]
+    # Every X iteration starts from ``top``: its Pre is computed once.
+    pre_top = None
     while True:
         if stats is not None:
             stats.y_iterations += 1
@@ -111,7 +113,12 @@ def reach_iterates(
             while True:
                 if stats is not None:
                     stats.x_iterations += 1
-                x_new = live | (guard & pre_of(x))
+                if x is top:
+                    if pre_top is None:
+                        pre_top = pre_of(top)
+                    x_new = live | (guard & pre_top)
+                else:
+                    x_new = live | (guard & pre_of(x))
                 if x_new == x:
                     break
                 x = x_new
