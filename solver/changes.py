@@ -124,23 +124,45 @@ class StateCoder:
         return u
 
     def states_bdd(self, states: Iterable[tuple[int, ...]]) -> Any:
-        """The set of ``states`` as a BDD, built bottom-up over a trie of the
-        states with equal suffix sets shared (hash-consing): a product such as
-        "9 robot cells x every obstacle position" costs a few BDD operations,
-        not one cube per state."""
+        """The set of ``states`` as a BDD.
+
+        A neighbourhood is usually a product ("9 robot cells x every
+        obstacle position"): the states are split into a product of a set of
+        prefixes and a set of suffixes wherever they are one (checked from
+        the value sets, cheap), and each factor that is not a product is
+        built bottom-up over a trie with equal suffix sets shared
+        (hash-consing), so the cost is a few BDD operations per distinct
+        factor, not one cube per state."""
         n = len(self.vars)
-        states = list(states)
-        if not states:
+        distinct = set(states)
+        if not distinct:
             return self.false
         if n == 0:
             return self.true
+        return self._factor(distinct, 0)
+
+    def _factor(self, states: set[tuple[int, ...]], k0: int) -> Any:
+        """``states``: tuples of the values of variables k0, k0+1, ..."""
+        width = len(next(iter(states)))
+        if width == 1:
+            return self._value_set(k0, frozenset(s[0] for s in states))
+        for cut in range(1, width):
+            prefixes = {s[:cut] for s in states}
+            if len(states) % len(prefixes):
+                continue
+            suffixes = {s[cut:] for s in states}
+            if len(prefixes) * len(suffixes) == len(states):
+                return self._factor(prefixes, k0) & self._factor(suffixes, k0 + cut)
+        return self._trie(states, k0, width)
+
+    def _trie(self, states: set[tuple[int, ...]], k0: int, width: int) -> Any:
         # level k: prefix of length k -> {value at k: child id}
         ids: dict[Any, int] = {}
         bdds: list[Any] = [self.true]
         level: dict[tuple[int, ...], dict[int, int]] = {}
         for s in states:
             level.setdefault(s[:-1], {})[s[-1]] = 0
-        for k in range(n - 1, -1, -1):
+        for k in range(width - 1, -1, -1):
             up: dict[tuple[int, ...], dict[int, int]] = {}
             for prefix, children in level.items():
                 by_child: dict[int, list[int]] = {}
@@ -151,7 +173,7 @@ class StateCoder:
                 if j is None:
                     u = self.false
                     for c, vs in by_child.items():
-                        u = u | (self._value_set(k, frozenset(vs)) & bdds[c])
+                        u = u | (self._value_set(k0 + k, frozenset(vs)) & bdds[c])
                     j = ids[key] = len(bdds)
                     bdds.append(u)
                 if k == 0:

@@ -69,13 +69,13 @@ from typing import Any, Callable
 from gr1patch.compiler import Game
 from gr1patch.grammar.ast import EdgeChanges, InitMode
 
-from gr1patch.compiler.bdd import backend_name, set_reordering
+from gr1patch.compiler.bdd import MintermEnumerator, backend_name, set_reordering
 
 from .automaton import Node, Strategy
 from .changes import StateCoder, apply_changes, coder
 from .fixpoint import GoalIterates, Stats, env_goals_or_true, reach_iterates
 from .realizability import realizable
-from .synth import Ranking, _least_rank_moves, next_mode, ranking
+from .synth import Ranking, next_mode, ranking
 from .verify import verify, verify_local
 
 
@@ -203,6 +203,8 @@ class _Local:
     iterations: int = 0
     seeds: list[tuple[int, ...]] = field(default_factory=list)
     step: int = 1  # local rank l -> RA2 m_* + l * step
+    best: Any = None  # the least-rank move relation (see least_rank_relation)
+    goal_moves: dict[int, list[tuple[int, ...]]] = field(default_factory=dict)
 
 
 class _LocalGame:
@@ -225,6 +227,7 @@ class _LocalGame:
         self.false = bdd.false
         self.xp, self.yp = set(changed.xp_bits), set(changed.yp_bits)
         self.cur = set(changed.x_bits + changed.y_bits)
+        self._succ: MintermEnumerator | None = None
         if backend_name(bdd) == "cudd":
             from dd.cudd import and_exists as rel_prod
 
@@ -243,6 +246,37 @@ class _LocalGame:
         """(env moves, sys moves) at ``state`` (in N): cofactors over env', sys'."""
         cube = self.coder.cube(state)
         return self.rel_prod(self.env, cube, self.cur), self.rel_prod(self.sys, cube, self.cur)
+
+    def at(self, relation: Any, state: tuple[int, ...]) -> Any:
+        """The cofactor of a relation over (current, next) bits at ``state``."""
+        return self.rel_prod(relation, self.coder.cube(state), self.cur)
+
+    def successors(self, moves: Any) -> list[tuple[int, ...]]:
+        """The next states of ``moves`` (over env', sys'), sorted."""
+        if self._succ is None:
+            self._succ = MintermEnumerator(self.bdd, self.game.xp_bits + self.game.yp_bits)
+        fields = self.game._code_fields
+        return sorted(tuple(low + ((c >> off) & mask) for off, mask, low in fields)
+                      for c in self._succ.codes(moves))
+
+    def least_rank_relation(self, upto_primed: list[Any]) -> Any:
+        """The moves of the local game into the least rank reachable, for every
+        state of N and env move at once: with E_r = exists sys'. T & rank<=r',
+        the moves into rank r where E_r first holds.  From a state of rank r
+        every env move reaches rank <= r (Theorem 4), so this is, state by
+        state, what the synthesis's per-node search with limit r returns,
+        for a fixed number of relational products per rank instead of a
+        bisection per node."""
+        moves = self.env & self.sys
+        covered = self.false
+        best = self.false
+        for target in upto_primed:
+            e = self.rel_prod(moves, target, self.yp)
+            first = e & ~covered
+            if first != self.false:
+                best |= first & target
+                covered = e
+        return moves & best
 
     def conjuncts_kept(self) -> tuple[int, int]:
         bdd, region = self.bdd, self.region
@@ -546,6 +580,7 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats):
         moves = _goal_moves(local, index, node.state, p)
         if moves is None:
             return f"goal mode {target}: goal node {v} has no move into the patched mode {target}"
+        p.goal_moves[v] = moves
     return locals_
 
 
@@ -555,26 +590,33 @@ def _kept(index: _Index, p: _Local, state: tuple[int, ...]) -> int | None:
 
 
 def _goal_moves(local: _LocalGame, index: _Index, state, p: _Local):
-    """For a repaired goal node: per env move, a successor state in mode p (or None)."""
-    bdd = local.bdd
-    game = local.game
-    c = local.coder
+    """For a repaired goal node: per env move, a successor state in mode p (or None).
+
+    The successor is a kept node of mode p where one exists (the least such
+    state), else the least state of p's local winning set."""
     env_moves, sys_here = local.moves_at(state)
-    out = []
-    for a in bdd.pick_iter(env_moves, care_vars=game.xp_bits):
-        moves = sys_here & bdd.cube(a)
-        choice = None
-        for b in bdd.pick_iter(moves, care_vars=game.xp_bits + game.yp_bits):
-            t = game.decode(b, primed=True)
-            if _kept(index, p, t) is not None:
-                choice = t
-                break
-            if choice is None and (c.cube(t) & p.win) != bdd.false:
-                choice = t
-        if choice is None:
-            return None
-        out.append(choice)
-    return sorted(out)
+    if env_moves == local.false:
+        return []
+    moves = env_moves & sys_here
+    into_win = moves & local.game.prime(p.win)
+    n_env = len(local.game.env_vars)
+    choice: dict[tuple[int, ...], tuple[int, ...]] = {}
+    for t in local.successors(into_win):
+        e = t[:n_env]
+        if e not in choice:
+            choice[e] = t
+    for t in local.successors(moves):
+        if _kept(index, p, t) is not None:
+            e = t[:n_env]
+            old = choice.get(e)
+            if old is None or _kept(index, p, old) is None:
+                choice[e] = t
+    covered = local.false
+    for e in choice:
+        covered |= local.game.env_cube(e, primed=True)
+    if (env_moves & ~covered) != local.false:
+        return None
+    return sorted(choice.values())
 
 
 def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, report) -> None:
@@ -649,16 +691,15 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
         for v in goal_nodes:
             node = nodes[v]
             target = next_mode(game, c.cube(node.state), node.mode)
-            new_trans[v] = [ref_for(t, target) for t in _goal_moves(local, index, node.state, locals_[target])]
+            new_trans[v] = [ref_for(t, target) for t in locals_[target].goal_moves[v]]
         while queue:
             j, p = queue.popleft()
             node = nodes[j]
-            env_moves, sys_here = local.moves_at(node.state)
-            local_rank = (node.rgrad - p.m_low) // p.step
-            moves = env_moves & sys_here
-            good = _least_rank_moves(game, moves, p.ranks.upto_primed, local_rank, env_moves)
-            if good == false and env_moves != false:
-                raise AssertionError(f"internal error: local strategy has no move from {node.state}")
+            if p.best is None:
+                p.best = local.least_rank_relation(p.ranks.upto_primed)
+            good = local.at(p.best, node.state)
+            if (local.at(local.env, node.state) & ~bdd.exist(local.yp, good)) != false:
+                raise AssertionError(f"internal error: local strategy misses an env move at {node.state}")
             succ = choose(good, good & prefer[p.mode])
             succ.sort()
             new_trans[j] = [ref_for(s, p.mode) for s in succ]
