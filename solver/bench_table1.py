@@ -130,6 +130,11 @@ class Trial:
     grow_steps: Optional[int] = None
     n_states_initial: Optional[int] = None
     n_states_final: Optional[int] = None
+    # Work, machine-independent: Pre calls of the fixpoints (the patch's
+    # local ones, growth retries included) and automaton nodes built.
+    pre_global: Optional[int] = None
+    pre_patch: Optional[int] = None
+    nodes_added: Optional[int] = None
     failure: str = ""
 
     @property
@@ -245,9 +250,12 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         stage = "warm runs"
         changed_game = compile_spec(parse_spec(b.changed_spec_text, "<changed>"))
         changes = parse_edc(b.edc_text, spec, "<block.edc>")
-        t.global_warm = _median_runs(lambda: _timed(lambda: synthesize(changed_game)), repeat)["total"]
-        t.patch_warm = _median_runs(
-            lambda: _timed(lambda: patch(game, nominal, changes, check=False)), repeat)["total"]
+        gw = _median_runs(lambda: _timed(lambda: synthesize(changed_game)), repeat)
+        pw = _median_runs(lambda: _timed(lambda: patch(game, nominal, changes, check=False)), repeat)
+        t.global_warm, t.patch_warm = gw["total"], pw["total"]
+        t.pre_global = gw["result"].stats.pre_calls
+        t.pre_patch = pw["result"][2].pre_calls
+        t.nodes_added = pw["result"][2].nodes_added
         t.ratio_cold = t.patch_cold / t.global_cold
         t.ratio_cached = t.patch_cached / t.global_cold
         t.ratio_warm = t.patch_warm / t.global_warm
@@ -295,6 +303,7 @@ class Summary:
     cold: tuple[float, float, float, float]  # min, mean, max, std dev
     warm: tuple[float, float, float, float]
     cached: tuple[float, float, float, float]
+    work: tuple[float, float, float, float] = (math.nan,) * 4  # Pre calls patch / synthesize
     mean_times: dict[str, float] = field(default_factory=dict)
     mean_phases: dict[str, float] = field(default_factory=dict)
     grew: int = 0
@@ -326,8 +335,10 @@ def summarize(results: list[Trial]) -> list[Summary]:
             config=label, density=ts[0].density, trials=len(ts), ok=len(ok),
             cold=_stats([t.ratio_cold for t in ok]), warm=_stats([t.ratio_warm for t in ok]),
             cached=_stats([t.ratio_cached for t in ok]),
+            work=_stats([t.pre_patch / t.pre_global for t in ok if t.pre_patch is not None and t.pre_global]),
             mean_times={k: _mean(getattr(t, k) for t in ok)
-                        for k in ("global_cold", "patch_cold", "patch_cached", "global_warm", "patch_warm")},
+                        for k in ("global_cold", "patch_cold", "patch_cached", "global_warm", "patch_warm",
+                                  "pre_global", "pre_patch", "nodes_global", "nodes_added")},
             mean_phases={k: _mean(getattr(t, k) for t in ok)
                          for k in ("patch_parse", "patch_compile", "patch_parse_edc", "patch_patch",
                                    "global_parse", "global_compile", "global_synth")},
@@ -346,6 +357,10 @@ def _fmt_table(header: list[str], rows: list[list[str]]) -> list[str]:
 
 def _r(x: float) -> str:
     return "-" if math.isnan(x) else f"{x:.3f}"
+
+
+def _n(x: float) -> str:
+    return "-" if math.isnan(x) else f"{x:.1f}"
 
 
 def _ms(x: float) -> str:
@@ -370,6 +385,14 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
     out += _fmt_table(
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm] for s in sums],
+    )
+    out += ["", "Work (machine-independent): Pre calls of the patch's local fixpoints (growth retries"
+            " included) / of the synthesis; automaton nodes built", ""]
+    out += _fmt_table(
+        ["config", "density", "N", "ok"] + ratio_cols + ["Pre synth", "Pre patch", "nodes synth", "nodes patch"],
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.work]
+         + [_n(s.mean_times[k]) for k in ("pre_global", "pre_patch", "nodes_global", "nodes_added")]
+         for s in sums],
     )
     out += ["", "Cold ratio with the nominal compile reused (compile_text cache hit: parse_edc + patch"
             " / global cold)", ""]

@@ -27,9 +27,10 @@ where gr1c's patch tool fails on most trials):
   a kept node of the next mode or into that mode's local winning set
   (solving a local problem for that mode if it had none).
 - A local problem lost inside N, an entry outside the local winning set,
-  or an affected node (repaired goal nodes included) outside N grows N by one step of pre- and
-  post-image (in phi') and retries, up to ``max_grow`` steps (None: until
-  N stops growing).
+  or an affected node (repaired goal nodes included) outside N grows N by
+  one step (:func:`_grow`: the post-image in phi', the states of the
+  automaton's predecessors of N's nodes, and the affected states) and
+  retries, up to ``max_grow`` steps (None: until N stops growing).
 
 The rescaling (line 20 of Algorithm 2) is done additively: with m_* the
 largest exit rank and L the largest local rank (0 at exits), a replaced node
@@ -349,13 +350,25 @@ class _Index:
         return out
 
 
-def _grow(game: Game, local: _LocalGame) -> Any:
-    """N plus its one-step post- and pre-image in phi'."""
+def _grow(game: Game, local: _LocalGame, index: _Index, affected_states: Any) -> Any:
+    """One growth step of N: its post-image in phi', the states of the
+    automaton's predecessors of nodes in N, and the affected states.
+
+    Whether a state of N is won locally depends only on the states reachable
+    from it inside N, so the post-image is what gives the local strategy
+    room; the predecessors let the detour start earlier (their nodes become
+    entries or are replaced).  Other states of the full pre-image in phi'
+    are unreachable by the local strategy and only cost: on gridworlds they
+    include the robot on any statically blocked cell (no move constraint
+    there, so it "jumps" into N), which made two full growth steps turn
+    1.5e3 states into 4.8e4 on a 16x40 world.  When this N stops growing it
+    is closed under successors, so the local problem is as large as it gets
+    for the entries it has."""
     bdd, region = game.bdd, local.region
-    nxt = game.xp_bits + game.yp_bits
     post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.env & local.sys))
-    pre_img = bdd.exist(nxt, game.env_trans & (game.sys_trans & game.prime(region)))
-    return (region | post | pre_img) & game.care
+    nodes, preds = index.nodes, index.preds
+    pred_states = {nodes[u].state for v in index.nodes_in(game, region, local.region_states) for u in preds[v]}
+    return (region | post | local.coder.states_bdd(pred_states) | affected_states) & game.care
 
 
 def patch(
@@ -445,7 +458,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
             failure = "an affected node lies outside N"
         if max_grow is not None and steps >= max_grow:
             raise PatchError(f"{failure}; N not grown further (--max-grow {max_grow})")
-        bigger = _grow(changed, local)
+        bigger = _grow(changed, local, index, affected_states)
         if bigger == region:
             # Say why: a global realizability check of phi' (only on this
             # failure path) tells an unrealizable changed game apart from a

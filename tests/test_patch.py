@@ -147,7 +147,7 @@ def test_gridworld_trials_cover_the_hard_cases():
 
 # ------------------------------------------------------------ chain of blocks
 
-CHAIN = (4, 0.1, 3)  # a world with room for 20 successive blocks
+CHAIN = (6, 0.1, 0)  # a world with room for 20 successive blocks (25 found)
 CHAIN_LENGTH = 20
 
 

@@ -101,7 +101,7 @@ def test_output_can_be_patched_again(nominal, tmp_path):
 
 
 def test_chain_of_20_blocks_through_cli(tmp_path):
-    world = gw.gridworld(4, 20, 0.1, 3)
+    world = gw.gridworld(6, 20, 0.1, 0)  # room for 25 successive blocks
     text = gw.world_spec(world)
     spec = tmp_path / "s0.spc"
     spec.write_text(text)
