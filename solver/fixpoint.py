@@ -88,6 +88,7 @@ def reach_iterates(
     top: Any,
     region: Any = None,
     stats: Stats | None = None,
+    start: GoalIterates | None = None,
 ) -> GoalIterates:
     """mu Y. \\/_j nu X. target | (Pre(Y) & R) | (!J_j^e & Pre(X) & R), with iterates.
 
@@ -95,9 +96,18 @@ def reach_iterates(
     there is no region R; the local formula eq. (7), ``Local(B, N)``, when
     ``target`` is B and R is N.  Each X starts from ``top`` (a greatest
     fixpoint).
+
+    ``start``: the iterates of a smaller instance (target and region each
+    contained in these), whose fixpoint Y0 lies below this one's with
+    F(Y0) >= Y0 by monotonicity, so the iteration continues from Y0, and
+    its iterates, prefixed to the new ones, still read as a ranking (every
+    earlier level's moves are moves of this game too).
     """
     it = GoalIterates()
     y = bdd.false
+    if start is not None and start.y:
+        it = GoalIterates(list(start.y), [list(xs) for xs in start.x], list(start.live))
+        y = start.y[-1]
     guards = [~jg if region is None else ~jg & region for jg in env_goals]
     # Every X iteration starts from ``top``: its Pre is computed once.
     pre_top = None

@@ -205,6 +205,7 @@ class _Local:
     seeds: list[tuple[int, ...]] = field(default_factory=list)
     step: int = 1  # local rank l -> RA2 m_* + l * step
     best: Any = None  # the least-rank move relation (see least_rank_relation)
+    iterates: GoalIterates | None = None
     goal_moves: dict[int, list[tuple[int, ...]]] = field(default_factory=dict)
 
 
@@ -288,15 +289,18 @@ class _LocalGame:
         )
 
 
-def local_fixpoint(local: _LocalGame, exits: Any, region: Any, stats: Stats) -> GoalIterates:
+def local_fixpoint(local: _LocalGame, exits: Any, region: Any, stats: Stats,
+                   start: GoalIterates | None = None) -> GoalIterates:
     """Local(B, N) = mu Y. \\/_j nu X. B | (Pre'(Y) & N) | (!J_j^e & Pre'(X) & N), eq. (7).
 
     ``region`` (a subset of the local game's N) is the N of eq. (7).
     Returns the iterates (as for a goal of the global fixpoint), from which
-    the partial reach annotation of Theorem 4 is read.
+    the partial reach annotation of Theorem 4 is read.  ``start``: the
+    iterates of the same mode's problem on a smaller N with fewer exits
+    (eq. (7) is monotone in B and N), continued instead of recomputed.
     """
     return reach_iterates(
-        local.bdd, lambda u: local.pre(u, stats), exits, local.env_goals, exits | region, region
+        local.bdd, lambda u: local.pre(u, stats), exits, local.env_goals, exits | region, region, start=start
     )
 
 
@@ -447,10 +451,11 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
         {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
     )
     steps = 0
+    earlier: dict[int, _Local] = {}  # per mode, the problem of the last growth step
     local = _LocalGame(changed, region, region_states)
     while True:
         if (affected_states & ~region) == game.false:
-            failure = _solve(local, index, U, goal_nodes, stats)
+            failure = _solve(local, index, U, goal_nodes, stats, earlier)
             if isinstance(failure, dict):
                 locals_ = failure
                 break
@@ -558,15 +563,27 @@ def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, 
     )
 
 
-def _solve_local(local: _LocalGame, problem: _Local, stats: Stats) -> None:
-    it = local_fixpoint(local, problem.exits, problem.region, stats)
+def _solve_local(local: _LocalGame, problem: _Local, stats: Stats, earlier: dict[int, _Local]) -> None:
+    """Solve one mode's local problem; ``earlier``: the last problem solved
+    per mode (a growth step before), continued when it is contained in this
+    one (its exits and region inside this one's; after growth m* can drop,
+    which removes exits, and then it starts afresh)."""
+    prev = earlier.get(problem.mode)
+    start = None
+    false = local.false
+    if prev is not None and (prev.exits & ~problem.exits) == false and (prev.region & ~problem.region) == false:
+        start = prev.iterates
+    it = local_fixpoint(local, problem.exits, problem.region, stats, start)
+    earlier[problem.mode] = problem
+    problem.iterates = it
     problem.iterations = len(it.y)
     problem.win = it.y[-1] if it.y else local.false
     problem.ranks = ranking(local.game, local.game.care, problem.exits, it)
 
 
-def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats):
-    """All local problems on the local game's N: dict mode -> _Local, or a failure message."""
+def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, _Local]):
+    """All local problems on the local game's N: dict mode -> _Local, or a
+    failure message; ``earlier`` as for :func:`_solve_local`."""
     bdd = local.bdd
     c = local.coder
     region = local.region
@@ -576,7 +593,7 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats):
         if not affected_nodes:
             continue
         p = _mode_problem(local, index, mode, region, region_nodes, affected_nodes)
-        _solve_local(local, p, stats)
+        _solve_local(local, p, stats, earlier)
         missing = [s for s in p.entry_states if (c.cube(s) & p.win) == bdd.false]
         if missing:
             return f"goal mode {mode}: the local problem is lost from {len(missing)} entry state(s)"
@@ -587,7 +604,7 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats):
         target = next_mode(local.game, c.cube(node.state), node.mode)
         if target not in locals_:
             p = _mode_problem(local, index, target, region, region_nodes, [])
-            _solve_local(local, p, stats)
+            _solve_local(local, p, stats, earlier)
             locals_[target] = p
         p = locals_[target]
         moves = _goal_moves(local, index, node.state, p)

@@ -278,3 +278,64 @@ def test_cli_output_into_missing_directory_is_exit_2(tmp_path):
     r = run(["synth", str(spec), "-o", str(tmp_path / "no" / "s.json")])
     assert r.exit_code == 2
     assert "does not exist" in r.output
+
+
+# x must reach 0 on a line 0..7; the environment may hold the system still
+# while e holds, but e must become false infinitely often.
+LINE = """
+ENV: e;
+SYS: x [0,7];
+ENVGOAL: []<> !e;
+SYSTRANS: [](x = 0 -> (x' = 0 | x' = 1))
+& [](x = 1 -> (x' = 0 | x' = 1 | x' = 2))
+& [](x = 2 -> (x' = 1 | x' = 2 | x' = 3))
+& [](x = 3 -> (x' = 2 | x' = 3 | x' = 4))
+& [](x = 4 -> (x' = 3 | x' = 4 | x' = 5))
+& [](x = 5 -> (x' = 4 | x' = 5 | x' = 6))
+& [](x = 6 -> (x' = 5 | x' = 6 | x' = 7))
+& [](x = 7 -> (x' = 6 | x' = 7))
+& []((e & x = 0) -> x' = 0)
+& []((e & x = 1) -> x' = 1)
+& []((e & x = 2) -> x' = 2)
+& []((e & x = 3) -> x' = 3)
+& []((e & x = 4) -> x' = 4)
+& []((e & x = 5) -> x' = 5)
+& []((e & x = 6) -> x' = 6)
+& []((e & x = 7) -> x' = 7);
+SYSGOAL: []<> (x = 0);
+"""
+
+
+def test_reach_iterates_continued_on_a_larger_region_equal_a_fresh_solve(backend):
+    """The patcher's growth steps continue the local fixpoint (eq. 7 is
+    monotone in B and N) instead of starting again: same fixpoint, same
+    ranking sets, fewer Pre calls."""
+    from gr1patch.solver.fixpoint import Stats, pre, reach_iterates
+    from gr1patch.solver.synth import ranking
+
+    _, game = solve(LINE, backend)
+    bdd = game.bdd
+    at = lambda k: game.state_cube((0, k)) | game.state_cube((1, k))  # noqa: E731
+    target = at(0)
+    small = at(1) | at(2)
+    large = small | at(3) | at(4) | at(5)
+
+    def run(region, start=None):
+        stats = Stats()
+        it = reach_iterates(bdd, lambda u: region & pre(game, u, stats), target, game.env_goals,
+                            target | region, region, start=start)
+        return it, stats.pre_calls
+
+    first, _ = run(small)
+    fresh, fresh_calls = run(large)
+    continued, continued_calls = run(large, start=first)
+    assert first.y[-1] == target | small
+    assert continued.y[-1] == fresh.y[-1] == target | large
+    assert continued_calls < fresh_calls
+    rank_fresh = ranking(game, game.care, target, fresh).upto
+    rank_continued = ranking(game, game.care, target, continued).upto
+    assert rank_continued[-1] == rank_fresh[-1]
+    # The continued ranking keeps the distance order: x = k never ranks below x = k - 1.
+    first_rank = lambda s: next(r for r, u in enumerate(rank_continued) if (s & u) != bdd.false)  # noqa: E731
+    ranks = [first_rank(game.state_cube((0, k))) for k in range(6)]
+    assert ranks == sorted(ranks) and len(set(ranks)) == 6
