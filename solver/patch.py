@@ -30,7 +30,10 @@ where gr1c's patch tool fails on most trials):
   or an affected node (repaired goal nodes included) outside N grows N by
   one step (:func:`_grow`: the post-image in phi', the states of the
   automaton's predecessors of N's nodes, and the affected states) and
-  retries, up to ``max_grow`` steps (None: until N stops growing).
+  retries, up to ``max_grow`` steps (None: until N stops growing).  A
+  retry continues each mode's local fixpoint from the previous step's when
+  that problem's exits and region are contained in the new one's (eq. 7 is
+  monotone in B and N), instead of solving it again.
 
 The rescaling (line 20 of Algorithm 2) is done additively: with m_* the
 largest exit rank and L the largest local rank (0 at exits), a replaced node
