@@ -83,6 +83,10 @@ from .synth import Ranking, next_mode, ranking
 from .verify import verify, verify_local
 
 
+#: Up to this many nodes, finding the nodes in a large state set scans them
+#: (one BDD operation each) instead of building the BDD of their states.
+SCAN_NODES = 512
+
 #: A PatchSession multiplies the ranks by this when it starts, leaving room
 #: for the local ranks of later patches between existing ranks.
 RANK_SPACING = 16
@@ -318,6 +322,7 @@ class _Index:
     def __init__(self, strategy: Strategy, own: bool = False):
         self.nodes: list[Node] = list(strategy.nodes)
         self.owned: set[int] | None = None if own else set()
+        self.node_states: Any = None  # BDD of the nodes' states (see nodes_in)
         self.by_key: dict[tuple[tuple[int, ...], int], int] = {}
         self.by_state: dict[tuple[int, ...], list[int]] = {}
         preds: list[list[int]] = [[] for _ in self.nodes]
@@ -336,19 +341,25 @@ class _Index:
             self.owned.add(i)
         return n
 
-    def nodes_in(self, local_or_game: Any, u: Any, states: list | None = None) -> list[int]:
-        """Nodes whose state lies in the set ``u`` (enumerating the smaller side)."""
-        c = coder(local_or_game)
-        if states is not None and len(states) > len(self.nodes):
-            states = None  # fewer nodes than states: scan the nodes instead
-        if states is None:
-            if u == c.false:
-                return []
-            game = local_or_game
-            if game.count(u) > len(self.nodes):
+    def nodes_in(self, game: Game, u: Any, states: list | None = None) -> list[int]:
+        """Nodes whose state lies in the set ``u`` (``states``: its states, if known).
+
+        When ``u`` has more states than there are nodes, the nodes are
+        scanned (small automata) or the states enumerated are those of ``u``
+        & (the states of the nodes), a BDD built once and kept up to date
+        by the merge."""
+        c = coder(game)
+        if states is None and u == c.false:
+            return []
+        if states is None and game.count(u) <= len(self.nodes):
+            states = c.states(u)
+        elif states is None or len(states) > len(self.nodes):
+            if self.node_states is None and len(self.nodes) <= SCAN_NODES:
                 false = c.false
                 return [i for i, n in enumerate(self.nodes) if (c.cube(n.state) & u) != false]
-            states = c.states(u)
+            if self.node_states is None:
+                self.node_states = c.states_bdd(self.by_state)
+            states = c.states(u & self.node_states)
         out: list[int] = []
         get = self.by_state.get
         for s in states:
@@ -711,6 +722,8 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             if index.owned is not None:
                 index.owned.add(j)
             by_key[key] = j
+            if state not in index.by_state and index.node_states is not None:
+                index.node_states |= c.cube(state)
             index.by_state.setdefault(state, []).append(j)
         created[key] = j
         prefer[mode] = prefer[mode] | c.cube(state, primed=True)
@@ -730,9 +743,12 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             node = nodes[j]
             if p.best is None:
                 p.best = local.least_rank_relation(p.ranks.upto_primed)
+                # Every state of the local winning set (new nodes lie in it)
+                # must answer every env move.
+                uncovered = bdd.exist(local.xp, local.env & ~bdd.exist(local.yp, p.best))
+                if (uncovered & p.win & ~p.exits) != false:
+                    raise AssertionError(f"internal error: the local strategy of mode {p.mode} misses env moves")
             good = local.at(p.best, node.state)
-            if (local.at(local.env, node.state) & ~bdd.exist(local.yp, good)) != false:
-                raise AssertionError(f"internal error: local strategy misses an env move at {node.state}")
             succ = choose(good, good & prefer[p.mode])
             succ.sort()
             new_trans[j] = [ref_for(s, p.mode) for s in succ]
@@ -787,7 +803,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
     n_old = report.nodes_before
     report.nodes_removed = len(replaced | {v for v in dead if v < n_old})
     report.nodes_added = sum(1 for j in created.values() if j not in dead)
-    _compact(index, dead)
+    _compact(index, dead, c)
 
 
 def _prune(index: _Index, garbage: set[int], lost_pred: set[int]) -> set[int]:
@@ -857,7 +873,7 @@ def _unreachable(index: _Index, dead: set[int]) -> set[int]:
     return out
 
 
-def _compact(index: _Index, dead: set[int]) -> None:
+def _compact(index: _Index, dead: set[int], c: StateCoder) -> None:
     """Remove ``dead`` nodes, refilling their ids from the end (ids stay 0..N-1)."""
     if not dead:
         return
@@ -869,6 +885,8 @@ def _compact(index: _Index, dead: set[int]) -> None:
         lst.remove(v)
         if not lst:
             del index.by_state[n.state]
+            if index.node_states is not None:
+                index.node_states &= ~c.cube(n.state)
     holes = sorted(dead)
     last = len(nodes) - 1
     for h in holes:

@@ -175,6 +175,31 @@ def test_chain_of_blocks_through_session():
     assert verify(final, session.strategy).ok
 
 
+def test_session_keeps_the_bdd_of_its_node_states_up_to_date(monkeypatch):
+    """Large automata find the nodes in a grown N through the BDD of their
+    states, kept up to date by the merge across patches (forced here on a
+    small one)."""
+    from gr1patch.solver import patch as patch_module
+    from gr1patch.solver.changes import coder
+
+    monkeypatch.setattr(patch_module, "SCAN_NODES", 0)
+    world = gw.gridworld(*CHAIN[:1], 20, *CHAIN[1:])
+    text = gw.world_spec(world)
+    spec, game = load(text)
+    session = PatchSession(game, synthesize(game).strategy)
+    built = 0
+    for k in range(6):
+        b = gw.block(world, session.strategy, 200 + k, spec_text=text, is_realizable=gw.solver_realizable)
+        session.apply(parse_edc(b.edc_text, spec, f"<block {k}>"))
+        index = session._index
+        if index.node_states is not None:
+            built += 1
+            assert index.node_states == coder(game).states_bdd(n.state for n in session.strategy.nodes)
+        assert verify(session.game, session.strategy).ok
+        world, text = b.world, b.changed_spec_text
+    assert built
+
+
 def test_session_unchanged_on_failure():
     spec, game = load(CORRIDOR)
     session = PatchSession(game, synthesize(game).strategy)
