@@ -67,7 +67,7 @@ class _Reader:
         spec = self.spec
         name = str(word)
         pos = Pos(self.file, word.line, word.column)
-        n, ne, ns = len(spec.variables), len(spec.env_vars), len(spec.sys_vars)
+        n, ne = len(spec.variables), len(spec.env_vars)
         if name not in EDGE_COMMANDS:
             raise self.error(
                 f"unknown command '{name}'; expected one of " + ", ".join(EDGE_COMMANDS), word
