@@ -563,6 +563,10 @@ def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, 
     m_star = min(candidates) if affected_nodes else None
     exit_nodes = {nodes[v].state: v for v in n_i if m_star is None or nodes[v].rgrad < m_star}
     replaced = {v for v in n_i if nodes[v].state not in exit_nodes}
+    # The local strategy starts wherever a kept node enters a replaced one:
+    # from outside N^i, and from an exit too (a goal node whose next mode is
+    # this one, e.g. with a single goal, or every other goal holding there).
+    seeds = [v for v in replaced if nodes[v].initial or any(u not in replaced for u in preds[v])]
     exits = local.coder.states_bdd(exit_nodes)
     goal = local.game.sys_goals[mode]
     return _Local(
@@ -571,7 +575,7 @@ def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, 
         exits=exits,
         exit_nodes=exit_nodes,
         replaced=replaced,
-        entry_states=sorted(nodes[v].state for v in entries if v in replaced),
+        entry_states=sorted(nodes[v].state for v in seeds),
         m_star=m_star,
         m_low=max((nodes[v].rgrad for v in exit_nodes.values()), default=0),
     )
