@@ -127,6 +127,7 @@ class PatchReport:
     conjuncts_total: tuple[int, int] = (0, 0)
     pre_calls: int = 0
     unchanged: bool = False
+    new_goal_nodes: bool = False  # local strategies allowed to end in new goal nodes
     timings: dict[str, float] = field(default_factory=dict)
     # () -> (env, sys) conjuncts kept on N; counted only when read.
     _conjuncts: Any = field(default=None, repr=False, compare=False)
@@ -166,6 +167,7 @@ class PatchReport:
                 "sys_total": self.conjuncts_total[1],
             },
             "pre_calls": self.pre_calls,
+            "new_goal_nodes": self.new_goal_nodes,
             "unchanged": self.unchanged,
             "timings": self.timings,
         }
@@ -176,7 +178,8 @@ class PatchReport:
             f"affected nodes: Cond1 {self.affected_cond1}, Cond2 {self.affected_cond2}, "
             f"goal nodes {self.affected_goal_nodes}",
             f"N: {self.n_states_initial} states given, {self.n_states_final} used "
-            f"({self.grow_steps} growth steps)",
+            f"({self.grow_steps} growth steps"
+            + ("; local strategies may end in new goal nodes)" if self.new_goal_nodes else ")"),
             f"TRANS conjuncts kept on N: env {self.conjuncts_kept[0]}/{self.conjuncts_total[0]}, "
             f"sys {self.conjuncts_kept[1]}/{self.conjuncts_total[1]}",
         ]
@@ -213,6 +216,7 @@ class _Local:
     step: int = 1  # local rank l -> RA2 m_* + l * step
     best: Any = None  # the least-rank move relation (see least_rank_relation)
     iterates: GoalIterates | None = None
+    new_goals: Any = None  # goal states without a node that count as exits (see _add_new_goals)
     goal_moves: dict[int, list[tuple[int, ...]]] = field(default_factory=dict)
 
 
@@ -467,17 +471,24 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     steps = 0
     earlier: dict[int, _Local] = {}  # per mode, the problem of the last growth step
     local = _LocalGame(changed, region, region_states)
+    new_goals = False
     while True:
         if (affected_states & ~region) == game.false:
-            failure = _solve(local, index, U, goal_nodes, stats, earlier)
+            failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals)
             if isinstance(failure, dict):
                 locals_ = failure
                 break
         else:
             failure = "an affected node lies outside N"
-        if max_grow is not None and steps >= max_grow:
+        bigger = None if max_grow is not None and steps >= max_grow else _grow(changed, local, index, affected_states)
+        if (bigger is None or bigger == region) and not new_goals and failure != "an affected node lies outside N":
+            # Last resort on this N, before failing: local strategies may
+            # also end in new goal nodes (module docstring).
+            new_goals = True
+            report.new_goal_nodes = True
+            continue
+        if bigger is None:
             raise PatchError(f"{failure}; N not grown further (--max-grow {max_grow})")
-        bigger = _grow(changed, local, index, affected_states)
         if bigger == region:
             # Say why: a global realizability check of phi' (only on this
             # failure path) tells an unrealizable changed game apart from a
@@ -599,18 +610,22 @@ def _solve_local(local: _LocalGame, problem: _Local, stats: Stats, earlier: dict
     problem.ranks = ranking(local.game, local.game.care, problem.exits, it)
 
 
-def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, _Local]):
+def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, _Local],
+           new_goals: bool = False):
     """All local problems on the local game's N: dict mode -> _Local, or a
-    failure message; ``earlier`` as for :func:`_solve_local`."""
+    failure message; ``earlier`` as for :func:`_solve_local`; with
+    ``new_goals`` the exits include new goal nodes (:func:`_add_new_goals`)."""
     bdd = local.bdd
     c = local.coder
     region = local.region
     region_nodes = index.nodes_in(local.game, region, local.region_states)
     locals_: dict[int, _Local] = {}
-    for mode, affected_nodes in U.items():
-        if not affected_nodes:
-            continue
-        p = _mode_problem(local, index, mode, region, region_nodes, affected_nodes)
+    problems = {mode: _mode_problem(local, index, mode, region, region_nodes, affected_nodes)
+                for mode, affected_nodes in U.items() if affected_nodes}
+    kept = _kept_states(local, index, problems, stats) if new_goals else None
+    for mode, p in problems.items():
+        if kept is not None:
+            _add_new_goals(local, p, kept, stats)
         _solve_local(local, p, stats, earlier)
         missing = [s for s in p.entry_states if (c.cube(s) & p.win) == bdd.false]
         if missing:
@@ -622,6 +637,8 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
         target = next_mode(local.game, c.cube(node.state), node.mode)
         if target not in locals_:
             p = _mode_problem(local, index, target, region, region_nodes, [])
+            if kept is not None:
+                _add_new_goals(local, p, kept, stats)
             _solve_local(local, p, stats, earlier)
             locals_[target] = p
         p = locals_[target]
@@ -630,6 +647,69 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
             return f"goal mode {target}: goal node {v} has no move into the patched mode {target}"
         p.goal_moves[v] = moves
     return locals_
+
+
+def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], stats: Stats) -> list[Any]:
+    """Per mode, the states (primed) of its nodes that the patch keeps, among
+    the nodes in N and one step from it: where a new goal node may go."""
+    game, bdd = local.game, local.bdd
+    post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.env & local.sys))
+    by_mode: list[set] = [set() for _ in game.sys_goals]
+    for v in index.nodes_in(game, local.region | post):
+        n = index.nodes[v]
+        p = problems.get(n.mode)
+        if p is None or v not in p.replaced:
+            by_mode[n.mode].add(n.state)
+    return [game.prime(local.coder.states_bdd(states)) for states in by_mode]
+
+
+def _add_new_goals(local: _LocalGame, p: _Local, kept: list[Any], stats: Stats) -> None:
+    """Let p's local strategy also end in goal states of its mode that have no
+    node: a new goal node (rank 0) whose every env move has a sys move into a
+    kept node of the mode that follows it (Definition 1, item 3: the first
+    goal after p's that the state does not satisfy).  The paper's exits are
+    existing nodes only; on specs where most states satisfy some goal
+    (arbiters, lifts) a detour often has to pass through a new goal state,
+    and without these the local problem is lost even at maximal N."""
+    game, bdd = local.game, local.bdd
+    goals = game.sys_goals
+    n, i = len(goals), p.mode
+    remaining = local.region & goals[i] & ~p.exits
+    new = bdd.false
+    for step in range(1, n + 1):
+        q = (i + step) % n
+        if q == i:
+            here = remaining
+        else:
+            here = remaining & ~goals[q]
+            remaining = remaining & goals[q]
+        if here != bdd.false and kept[q] != bdd.false:
+            new |= here & local.pre(game.unprime(kept[q]), stats)
+        if q == i or remaining == bdd.false:
+            break
+    p.new_goals = new
+    p.exits = p.exits | new
+    p.region = local.region & ~(goals[i] & ~p.exits)
+
+
+def _goal_successors(local: _LocalGame, index: _Index, state, mode: int, replaced: set[int]):
+    """For a new goal node at ``state``: per env move, a successor that has a
+    kept node of ``mode`` (the least such state)."""
+    env_moves, sys_here = local.moves_at(state)
+    if env_moves == local.false:
+        return []
+    n_env = len(local.game.env_vars)
+    choice: dict[tuple[int, ...], tuple[int, ...]] = {}
+    for t in local.successors(env_moves & sys_here):
+        v = index.by_key.get((t, mode))
+        if v is not None and v not in replaced and t[:n_env] not in choice:
+            choice[t[:n_env]] = t
+    covered = local.false
+    for e in choice:
+        covered |= local.game.env_cube(e, primed=True)
+    if (env_moves & ~covered) != local.false:
+        raise AssertionError(f"internal error: new goal node {state} of mode {mode} misses env moves")
+    return sorted(choice.values())
 
 
 def _kept(index: _Index, p: _Local, state: tuple[int, ...]) -> int | None:
@@ -699,6 +779,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
     new_trans: dict[int, list[int]] = {}  # rewritten nodes: id -> new successors
     choose = game.successor_chooser()
     prefer: dict[int, Any] = {mode: game.prime(p.exits) for mode, p in locals_.items()}
+    new_goal_nodes: list[int] = []
 
     def ref_for(state, mode) -> int:
         p = locals_.get(mode)
@@ -714,7 +795,8 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
         j = created.get(key)
         if j is not None:
             return j
-        rank = p.m_low + p.step * p.ranks.rank_of(game, c.cube(state))
+        is_goal = p.new_goals is not None and (c.cube(state) & p.new_goals) != false
+        rank = 0 if is_goal else p.m_low + p.step * p.ranks.rank_of(game, c.cube(state))
         if v is not None:  # the replaced node's id is reused
             j = v
             n = index.node(j)
@@ -731,7 +813,10 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             index.by_state.setdefault(state, []).append(j)
         created[key] = j
         prefer[mode] = prefer[mode] | c.cube(state, primed=True)
-        queue.append((j, p))
+        if is_goal:
+            new_goal_nodes.append(j)
+        else:
+            queue.append((j, p))
         return j
 
     try:
@@ -756,6 +841,12 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             succ = choose(good, good & prefer[p.mode])
             succ.sort()
             new_trans[j] = [ref_for(s, p.mode) for s in succ]
+        for j in new_goal_nodes:
+            node = nodes[j]
+            target = next_mode(game, c.cube(node.state), node.mode)
+            q = locals_.get(target)
+            succ = _goal_successors(local, index, node.state, target, q.replaced if q is not None else set())
+            new_trans[j] = [ref_for(s, target) for s in succ]
     finally:
         choose.clear()
 
