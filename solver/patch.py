@@ -216,7 +216,7 @@ class _Local:
     step: int = 1  # local rank l -> RA2 m_* + l * step
     best: Any = None  # the least-rank move relation (see least_rank_relation)
     iterates: GoalIterates | None = None
-    new_goals: Any = None  # goal states without a node that count as exits (see _add_new_goals)
+    new_goals: Any = None  # goal states without a node that count as exits (see _solve_with_new_goals)
     goal_moves: dict[int, list[tuple[int, ...]]] = field(default_factory=dict)
 
 
@@ -469,7 +469,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
         {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
     )
     steps = 0
-    earlier: dict[int, _Local] = {}  # per mode, the problem of the last growth step
+    earlier: dict[int, tuple] = {}  # per mode, the last local problem solved (see _solve_local)
     local = _LocalGame(changed, region, region_states)
     new_goals = False
     while True:
@@ -592,29 +592,31 @@ def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, 
     )
 
 
-def _solve_local(local: _LocalGame, problem: _Local, stats: Stats, earlier: dict[int, _Local]) -> None:
-    """Solve one mode's local problem; ``earlier``: the last problem solved
-    per mode (a growth step before), continued when it is contained in this
-    one (its exits and region inside this one's; after growth m* can drop,
-    which removes exits, and then it starts afresh)."""
+def _solve_local(local: _LocalGame, problem: _Local, stats: Stats, earlier: dict[int, tuple]) -> None:
+    """Solve one mode's local problem; ``earlier``: per mode, the exits,
+    region and iterates of the last problem solved (a growth step or a
+    round before), continued when contained in this one (its exits and
+    region inside this one's; after growth m* can drop, which removes
+    exits, and new goal rounds shrink them: then it starts afresh)."""
     prev = earlier.get(problem.mode)
     start = None
     false = local.false
-    if prev is not None and (prev.exits & ~problem.exits) == false and (prev.region & ~problem.region) == false:
-        start = prev.iterates
+    if prev is not None and (prev[0] & ~problem.exits) == false and (prev[1] & ~problem.region) == false:
+        start = prev[2]
     it = local_fixpoint(local, problem.exits, problem.region, stats, start)
-    earlier[problem.mode] = problem
+    # A snapshot: the problem's exits may change afterwards (new goal nodes).
+    earlier[problem.mode] = (problem.exits, problem.region, it)
     problem.iterates = it
     problem.iterations = len(it.y)
     problem.win = it.y[-1] if it.y else local.false
     problem.ranks = ranking(local.game, local.game.care, problem.exits, it)
 
 
-def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, _Local],
+def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, tuple],
            new_goals: bool = False):
     """All local problems on the local game's N: dict mode -> _Local, or a
     failure message; ``earlier`` as for :func:`_solve_local`; with
-    ``new_goals`` the exits include new goal nodes (:func:`_add_new_goals`)."""
+    ``new_goals`` the exits include new goal nodes (:func:`_solve_with_new_goals`)."""
     bdd = local.bdd
     c = local.coder
     region = local.region
@@ -622,11 +624,17 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
     locals_: dict[int, _Local] = {}
     problems = {mode: _mode_problem(local, index, mode, region, region_nodes, affected_nodes)
                 for mode, affected_nodes in U.items() if affected_nodes}
-    kept = _kept_states(local, index, problems, stats) if new_goals else None
+    if new_goals:
+        # New goal nodes may lead into any mode: every mode gets a problem.
+        kept = _kept_states(local, index, problems, stats)
+        for mode in range(len(local.game.sys_goals)):
+            if mode not in problems:
+                problems[mode] = _mode_problem(local, index, mode, region, region_nodes, [])
+        _solve_with_new_goals(local, problems, kept, stats, earlier)
+    else:
+        for p in problems.values():
+            _solve_local(local, p, stats, earlier)
     for mode, p in problems.items():
-        if kept is not None:
-            _add_new_goals(local, p, kept, stats)
-        _solve_local(local, p, stats, earlier)
         missing = [s for s in p.entry_states if (c.cube(s) & p.win) == bdd.false]
         if missing:
             return f"goal mode {mode}: the local problem is lost from {len(missing)} entry state(s)"
@@ -637,8 +645,6 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
         target = next_mode(local.game, c.cube(node.state), node.mode)
         if target not in locals_:
             p = _mode_problem(local, index, target, region, region_nodes, [])
-            if kept is not None:
-                _add_new_goals(local, p, kept, stats)
             _solve_local(local, p, stats, earlier)
             locals_[target] = p
         p = locals_[target]
@@ -650,8 +656,8 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
 
 
 def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], stats: Stats) -> list[Any]:
-    """Per mode, the states (primed) of its nodes that the patch keeps, among
-    the nodes in N and one step from it: where a new goal node may go."""
+    """Per mode, the states of its nodes that the patch keeps, among the
+    nodes in N and one step from it: where a new goal node may go."""
     game, bdd = local.game, local.bdd
     post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.env & local.sys))
     by_mode: list[set] = [set() for _ in game.sys_goals]
@@ -660,56 +666,64 @@ def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], 
         p = problems.get(n.mode)
         if p is None or v not in p.replaced:
             by_mode[n.mode].add(n.state)
-    return [game.prime(local.coder.states_bdd(states)) for states in by_mode]
+    return [local.coder.states_bdd(states) for states in by_mode]
 
 
-def _add_new_goals(local: _LocalGame, p: _Local, kept: list[Any], stats: Stats) -> None:
-    """Let p's local strategy also end in goal states of its mode that have no
-    node: a new goal node (rank 0) whose every env move has a sys move into a
-    kept node of the mode that follows it (Definition 1, item 3: the first
-    goal after p's that the state does not satisfy).  The paper's exits are
-    existing nodes only; on specs where most states satisfy some goal
-    (arbiters, lifts) a detour often has to pass through a new goal state,
-    and without these the local problem is lost even at maximal N."""
+def _solve_with_new_goals(local: _LocalGame, problems: dict[int, _Local], kept: list[Any],
+                          stats: Stats, earlier: dict[int, tuple]) -> None:
+    """Solve every mode's local problem with new goal nodes among the exits.
+
+    A new goal node of mode q is a goal-q state in N without a kept node of
+    q, from which every env move has a sys move into the territory of the
+    mode that follows (Definition 1, item 3: the first goal after q that the
+    state does not satisfy): its kept nodes or its local winning set, whose
+    exits include that mode's new goal nodes in turn.  The sets are the
+    greatest solution, by iteration from all candidates down (eq. (7) is
+    monotone in B, so each round shrinks them).  Along any play the modes
+    advance at each new goal node, so the GR(1) objective is kept.
+
+    The paper's exits are existing nodes only; where a detour has to pass
+    through a goal state that has no node (on arbiters and lifts most
+    states satisfy some goal), the local problem is lost even at maximal N
+    without these.
+    """
     game, bdd = local.game, local.bdd
     goals = game.sys_goals
-    n, i = len(goals), p.mode
-    remaining = local.region & goals[i] & ~p.exits
-    new = bdd.false
-    for step in range(1, n + 1):
-        q = (i + step) % n
-        if q == i:
-            here = remaining
-        else:
-            here = remaining & ~goals[q]
-            remaining = remaining & goals[q]
-        if here != bdd.false and kept[q] != bdd.false:
-            new |= here & local.pre(game.unprime(kept[q]), stats)
-        if q == i or remaining == bdd.false:
-            break
-    p.new_goals = new
-    p.exits = p.exits | new
-    p.region = local.region & ~(goals[i] & ~p.exits)
-
-
-def _goal_successors(local: _LocalGame, index: _Index, state, mode: int, replaced: set[int]):
-    """For a new goal node at ``state``: per env move, a successor that has a
-    kept node of ``mode`` (the least such state)."""
-    env_moves, sys_here = local.moves_at(state)
-    if env_moves == local.false:
-        return []
-    n_env = len(local.game.env_vars)
-    choice: dict[tuple[int, ...], tuple[int, ...]] = {}
-    for t in local.successors(env_moves & sys_here):
-        v = index.by_key.get((t, mode))
-        if v is not None and v not in replaced and t[:n_env] not in choice:
-            choice[t[:n_env]] = t
-    covered = local.false
-    for e in choice:
-        covered |= local.game.env_cube(e, primed=True)
-    if (env_moves & ~covered) != local.false:
-        raise AssertionError(f"internal error: new goal node {state} of mode {mode} misses env moves")
-    return sorted(choice.values())
+    n = len(goals)
+    base_exits = {mode: p.exits for mode, p in problems.items()}
+    # by_next[q]: (j, goal-q candidates whose next mode is j)
+    by_next: list[list[tuple[int, Any]]] = []
+    new = []
+    for q in range(n):
+        remaining = local.region & goals[q] & ~kept[q]
+        new.append(remaining)
+        parts = []
+        for step in range(1, n + 1):
+            j = (q + step) % n
+            if j == q:
+                here = remaining
+            else:
+                here = remaining & ~goals[j]
+                remaining = remaining & goals[j]
+            if here != bdd.false:
+                parts.append((j, here))
+            if j == q or remaining == bdd.false:
+                break
+        by_next.append(parts)
+    while True:
+        for q, p in problems.items():
+            p.new_goals = new[q]
+            p.exits = base_exits[q] | new[q]
+            p.region = local.region & ~(goals[q] & ~p.exits)
+            _solve_local(local, p, stats, earlier)
+        territory = [kept[j] | problems[j].win for j in range(n)]
+        nxt = [bdd.false] * n
+        for q in range(n):
+            for j, here in by_next[q]:
+                nxt[q] |= here & local.pre(territory[j], stats)
+        if nxt == new:
+            return
+        new = nxt
 
 
 def _kept(index: _Index, p: _Local, state: tuple[int, ...]) -> int | None:
@@ -779,7 +793,6 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
     new_trans: dict[int, list[int]] = {}  # rewritten nodes: id -> new successors
     choose = game.successor_chooser()
     prefer: dict[int, Any] = {mode: game.prime(p.exits) for mode, p in locals_.items()}
-    new_goal_nodes: list[int] = []
 
     def ref_for(state, mode) -> int:
         p = locals_.get(mode)
@@ -813,10 +826,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             index.by_state.setdefault(state, []).append(j)
         created[key] = j
         prefer[mode] = prefer[mode] | c.cube(state, primed=True)
-        if is_goal:
-            new_goal_nodes.append(j)
-        else:
-            queue.append((j, p))
+        queue.append((j, p))
         return j
 
     try:
@@ -830,6 +840,13 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
         while queue:
             j, p = queue.popleft()
             node = nodes[j]
+            if node.rgrad == 0:  # a new goal node: into the next mode
+                target = next_mode(game, c.cube(node.state), node.mode)
+                succ = _goal_moves(local, index, node.state, locals_[target])
+                if succ is None:
+                    raise AssertionError(f"internal error: new goal node {node.state} has no move into mode {target}")
+                new_trans[j] = [ref_for(s, target) for s in succ]
+                continue
             if p.best is None:
                 p.best = local.least_rank_relation(p.ranks.upto_primed)
                 # Every state of the local winning set (new nodes lie in it)
@@ -841,12 +858,6 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             succ = choose(good, good & prefer[p.mode])
             succ.sort()
             new_trans[j] = [ref_for(s, p.mode) for s in succ]
-        for j in new_goal_nodes:
-            node = nodes[j]
-            target = next_mode(game, c.cube(node.state), node.mode)
-            q = locals_.get(target)
-            succ = _goal_successors(local, index, node.state, target, q.replaced if q is not None else set())
-            new_trans[j] = [ref_for(s, target) for s in succ]
     finally:
         choose.clear()
 
