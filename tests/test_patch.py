@@ -11,6 +11,7 @@ import pytest
 
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
+from gr1patch.solver.changes import apply_changes
 from gr1patch.solver.formats import read_strategy, write_json
 from gr1patch.solver.patch import PatchError, PatchSession, patch
 from gr1patch.solver.synth import synthesize
@@ -371,3 +372,86 @@ def test_output_patched_again_via_json():
     check_patched(changed2, result2, parse_edc(b.edc_text, bspec), 2)
     _, game3 = load(b.changed_spec_text)
     assert verify(game3, result2).ok
+
+
+# ------------------------------------------- specs where most states are goals
+
+ARBITER2 = """\
+ENV: r1 r2;
+SYS: g1 g2;
+ENVINIT: !r1 & !r2;
+ENVTRANS:
+  [](((r1 & !g1) | (!r1 & g1)) -> ((r1' & r1) | (!r1' & !r1)))
+& [](((r2 & !g2) | (!r2 & g2)) -> ((r2' & r2) | (!r2' & !r2)));
+ENVGOAL: []<>!(r1 & g1) & []<>!(r2 & g2);
+SYSINIT: !g1 & !g2;
+SYSTRANS: [](!g1' | !g2')
+& [](((r1 & g1) | (!r1 & !g1)) -> ((g1 & g1') | (!g1 & !g1')))
+& [](((r2 & g2) | (!r2 & !g2)) -> ((g2 & g2') | (!g2 & !g2')));
+SYSGOAL: []<>((r1 & g1) | (!r1 & !g1)) & []<>((r2 & g2) | (!r2 & !g2));
+"""
+
+LIFT2 = """\
+ENV: b1 b2;
+SYS: f1 f2;
+ENVINIT: !b1 & !b2;
+ENVTRANS: [](((b1 & f1) -> !b1') & ((b1 & !f1) -> b1')) & [](((b2 & f2) -> !b2') & ((b2 & !f2) -> b2'));
+SYSINIT: f1 & !f2;
+SYSTRANS: [](((f1 & f2')) -> (b1 | b2)) & [](!(f1 & f2)) & [](f1 -> (f1' | f2')) & [](f2 -> (f1' | f2'));
+SYSGOAL: []<>(f1 | b1 | b2) & []<>(b1 -> f1) & []<>(b2 -> f2);
+"""
+
+
+@pytest.mark.parametrize("text, edc", [
+    # A goal node whose next mode is its own (every other goal holds there)
+    # enters a replaced node: that node is a seed too (was "entry ... was not
+    # a seed", an internal error).
+    (ARBITER2, "1 0 0 0\nrestrict 1 0 0 0 1 1 1 0\n"),
+    # The detour must pass through goal states that have no node: lost at
+    # maximal N without new goal nodes.
+    (ARBITER2, "0 1 1 0\nrestrict 0 1 1 0 0 1 0 0\n"),
+    # The repaired goal node's only move leads to a goal state of the next
+    # mode without a node (was "goal node 6 has no move into the patched mode 0").
+    (LIFT2, "0 0 0 1\nrestrict 0 0 0 1 1 0 1 0\n"),
+])
+def test_patch_through_new_goal_nodes(text, edc):
+    spec, game = load(text)
+    strategy = synthesize(game).strategy
+    result, changed, report = patch(game, strategy, parse_edc(edc, spec), check="full")
+    assert verify(changed, result).ok
+    assert verify(apply_changes(game, parse_edc(edc, spec)), result).ok
+
+
+@pytest.mark.parametrize("text", [ARBITER2, LIFT2], ids=["arbiter2", "lift2"])
+def test_random_changes_never_give_an_internal_error(text):
+    """Random restrict/relax/block changes around random nodes: every patch
+    verifies against the changed game, and a patch is refused only with a
+    PatchError (found by fuzzing: such specs hit corners the gridworlds do
+    not)."""
+    import random
+
+    spec, game = load(text)
+    strategy = synthesize(game).strategy
+    nodes = strategy.nodes
+    rng = random.Random(7)
+    fmt = lambda vals: " ".join(map(str, vals))  # noqa: E731
+    done = refused = 0
+    for _ in range(150):
+        n = nodes[rng.randrange(len(nodes))]
+        w = nodes[rng.choice(n.trans)]
+        cmd = rng.choice([
+            f"restrict {fmt(n.state)} {fmt(w.state)}",
+            f"restrict {fmt(n.state)} {fmt(w.state[:2])}",
+            f"relax {fmt(n.state)} {rng.randint(0, 1)} {rng.randint(0, 1)}",
+            f"blocksys {fmt(w.state[2:])}",
+            f"blockenv {fmt(w.state[:2])}",
+        ])
+        changes = parse_edc(fmt(n.state) + "\n" + cmd + "\n", spec)
+        try:
+            result, changed, _ = patch(game, strategy, changes, check="full")
+        except PatchError:
+            refused += 1
+            continue
+        assert verify(changed, result).ok, cmd
+        done += 1
+    assert done > 50 and refused > 0
