@@ -16,6 +16,7 @@ from gr1patch.grammar import parse_spec
 from gr1patch.solver.formats import read_strategy, write_json
 from gr1patch.solver.verify import verify
 from gr1patch.specs import gridworld as gw
+from test_patch import ARBITER2
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
 SPEC = EXAMPLES / "gridworld.spc"
@@ -399,3 +400,21 @@ def test_fallback_with_an_unrealizable_changed_game(tmp_path):
     assert r.exit_code == 1, r.output
     assert "unrealizable" in r.output and "nothing to resynthesize" in r.output
     assert not out.exists()
+
+
+def test_patch_through_new_goal_nodes_is_reported(tmp_path):
+    """On a two-client arbiter the detour must pass through goal states that
+    have no node: the patch succeeds with new goal nodes and says so."""
+    spec = tmp_path / "arbiter2.spc"
+    spec.write_text(ARBITER2)
+    strat = synth(spec, tmp_path / "a.json")
+    edc = tmp_path / "c.edc"
+    edc.write_text("0 1 1 0\nrestrict 0 1 1 0 0 1 0 0\n")
+    out, report = tmp_path / "p.json", tmp_path / "r.json"
+    r = run(["patch", spec, "-a", strat, "-e", edc, "-o", out, "--report", report, "-v"])
+    assert r.exit_code == 0, r.output
+    assert "new goal nodes" in r.output
+    assert json.loads(report.read_text())["new_goal_nodes"] is True
+    changed = ARBITER2.replace("SYSTRANS: [](!g1' | !g2')",
+                               "SYSTRANS: [](!g1' | !g2') & []((!r1 & r2 & g1 & !g2) -> !(!g1' & !g2'))")
+    assert verifies(changed, out)
