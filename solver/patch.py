@@ -34,6 +34,14 @@ where gr1c's patch tool fails on most trials):
   retry continues each mode's local fixpoint from the previous step's when
   that problem's exits and region are contained in the new one's (eq. 7 is
   monotone in B and N), instead of solving it again.
+- Last resorts, on the largest N (or at ``max_grow``) before failing: the
+  local strategies may also end in new goal nodes
+  (:func:`_solve_with_new_goals`); then, round by round, the blame for a
+  lost problem moves back (:func:`_propagate`): kept goal nodes that lead
+  into a lost entry are re-planned, a goal node with no move into its next
+  mode is removed and its predecessors are re-planned.  Found necessary by
+  fuzzing arbiters, lifts and gr1c's small specs, where most states satisfy
+  some goal and a change can make a goal node's own state losing.
 
 The rescaling (line 20 of Algorithm 2) is done additively: with m_* the
 largest exit rank and L the largest local rank (0 at exits), a replaced node
@@ -128,6 +136,7 @@ class PatchReport:
     pre_calls: int = 0
     unchanged: bool = False
     new_goal_nodes: bool = False  # local strategies allowed to end in new goal nodes
+    propagated: int = 0  # rounds that re-planned or removed kept goal nodes
     timings: dict[str, float] = field(default_factory=dict)
     # () -> (env, sys) conjuncts kept on N; counted only when read.
     _conjuncts: Any = field(default=None, repr=False, compare=False)
@@ -168,6 +177,7 @@ class PatchReport:
             },
             "pre_calls": self.pre_calls,
             "new_goal_nodes": self.new_goal_nodes,
+            "goal_nodes_replanned_rounds": self.propagated,
             "unchanged": self.unchanged,
             "timings": self.timings,
         }
@@ -179,7 +189,8 @@ class PatchReport:
             f"goal nodes {self.affected_goal_nodes}",
             f"N: {self.n_states_initial} states given, {self.n_states_final} used "
             f"({self.grow_steps} growth steps"
-            + ("; local strategies may end in new goal nodes)" if self.new_goal_nodes else ")"),
+            + ("; local strategies may end in new goal nodes" if self.new_goal_nodes else "")
+            + (f"; {self.propagated} round(s) re-planning kept goal nodes" if self.propagated else "") + ")",
             f"TRANS conjuncts kept on N: env {self.conjuncts_kept[0]}/{self.conjuncts_total[0]}, "
             f"sys {self.conjuncts_kept[1]}/{self.conjuncts_total[1]}",
         ]
@@ -217,7 +228,18 @@ class _Local:
     best: Any = None  # the least-rank move relation (see least_rank_relation)
     iterates: GoalIterates | None = None
     new_goals: Any = None  # goal states without a node that count as exits (see _solve_with_new_goals)
+    seed_nodes: list[int] = field(default_factory=list)
     goal_moves: dict[int, list[tuple[int, ...]]] = field(default_factory=dict)
+
+
+@dataclass
+class _Lost:
+    """Why the local problems failed on this N: a message, and the nodes to
+    blame (entries lost, or a goal node with no move into its next mode)."""
+
+    message: str
+    entries: list[int] = field(default_factory=list)
+    goal_node: int | None = None
 
 
 class _LocalGame:
@@ -472,21 +494,32 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     earlier: dict[int, tuple] = {}  # per mode, the last local problem solved (see _solve_local)
     local = _LocalGame(changed, region, region_states)
     new_goals = False
+    removed: set[int] = set()
     while True:
         if (affected_states & ~region) == game.false:
-            failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals)
+            failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals, frozenset(removed))
             if isinstance(failure, dict):
                 locals_ = failure
                 break
         else:
-            failure = "an affected node lies outside N"
+            failure = _Lost("an affected node lies outside N")
         bigger = None if max_grow is not None and steps >= max_grow else _grow(changed, local, index, affected_states)
-        if (bigger is None or bigger == region) and not new_goals and failure != "an affected node lies outside N":
-            # Last resort on this N, before failing: local strategies may
-            # also end in new goal nodes (module docstring).
-            new_goals = True
-            report.new_goal_nodes = True
-            continue
+        if bigger is None or bigger == region:
+            # Last resorts on this N, before failing (module docstring):
+            # local strategies may also end in new goal nodes; then the
+            # kept goal nodes that lead where the local problems are lost
+            # are re-planned, or removed when they have no move left.
+            if not new_goals and (failure.entries or failure.goal_node is not None):
+                new_goals = True
+                report.new_goal_nodes = True
+                continue
+            if new_goals and _propagate(index, failure, U, goal_nodes, removed):
+                report.propagated += 1
+                affected_states = c.states_bdd(
+                    {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
+                    | {nodes[v].state for v in removed})
+                continue
+        failure = failure.message
         if bigger is None:
             raise PatchError(f"{failure}; N not grown further (--max-grow {max_grow})")
         if bigger == region:
@@ -530,6 +563,43 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     return result, changed, report
 
 
+def _propagate(index: _Index, failure: _Lost, U: dict[int, list[int]], goal_nodes: list[int],
+               removed: set[int]) -> bool:
+    """Move the blame for a lost local problem one step back; False if
+    nothing new can be blamed.
+
+    A lost entry is entered by kept edges: its predecessors' moves are
+    chosen again (goal nodes are repaired, other nodes join U).  A goal node
+    with no move into its next mode is removed, and its predecessors are
+    blamed the same way.  Initial nodes cannot be blamed away."""
+    nodes, preds = index.nodes, index.preds
+    before = (sum(len(vs) for vs in U.values()), len(goal_nodes), len(removed))
+    blamed: list[int] = []
+    if failure.goal_node is not None:
+        v = failure.goal_node
+        if nodes[v].initial:
+            return False
+        removed.add(v)
+        if v in goal_nodes:
+            goal_nodes.remove(v)
+        blamed = [v]
+    else:
+        blamed = failure.entries
+    for s in blamed:
+        for u in preds[s]:
+            if u in removed or u == s:
+                continue
+            if nodes[u].rgrad == 0:
+                if u not in goal_nodes:
+                    goal_nodes.append(u)
+            elif u not in U.setdefault(nodes[u].mode, []):
+                U[nodes[u].mode].append(u)
+    for vs in U.values():
+        vs.sort()
+    goal_nodes.sort()
+    return (sum(len(vs) for vs in U.values()), len(goal_nodes), len(removed)) != before
+
+
 def _affected(game: Game, changed: Game, index: _Index):
     """Cond1 and Cond2 nodes, and edges whose env move is no longer allowed."""
     bdd = game.bdd
@@ -563,8 +633,12 @@ def _affected(game: Game, changed: Game, index: _Index):
     return cond1, cond2, dropped
 
 
-def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, affected_nodes) -> _Local:
-    """N^i, Entry^i, m*, Exit^i of Algorithm 1 for one mode (see module docstring)."""
+def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, affected_nodes,
+                  repaired: frozenset = frozenset(), removed: frozenset = frozenset()) -> _Local:
+    """N^i, Entry^i, m*, Exit^i of Algorithm 1 for one mode (see module docstring).
+
+    ``repaired``: goal nodes whose moves are chosen again (their old edges do
+    not make entries); ``removed``: goal nodes that must go (never exits)."""
     nodes = index.nodes
     preds = index.preds
     n_i = [v for v in region_nodes if nodes[v].mode == mode]
@@ -572,12 +646,15 @@ def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, 
     entries = [v for v in n_i if nodes[v].initial or any(u not in in_n for u in preds[v])]
     candidates = [nodes[v].rgrad for v in affected_nodes] + [nodes[v].rgrad for v in entries if nodes[v].rgrad > 0]
     m_star = min(candidates) if affected_nodes else None
-    exit_nodes = {nodes[v].state: v for v in n_i if m_star is None or nodes[v].rgrad < m_star}
+    exit_nodes = {nodes[v].state: v for v in n_i
+                  if (m_star is None or nodes[v].rgrad < m_star) and v not in removed}
     replaced = {v for v in n_i if nodes[v].state not in exit_nodes}
-    # The local strategy starts wherever a kept node enters a replaced one:
+    # The local strategy starts wherever a kept edge enters a replaced node:
     # from outside N^i, and from an exit too (a goal node whose next mode is
     # this one, e.g. with a single goal, or every other goal holding there).
-    seeds = [v for v in replaced if nodes[v].initial or any(u not in replaced for u in preds[v])]
+    seeds = [v for v in replaced
+             if nodes[v].initial
+             or any(u not in replaced and u not in repaired and u not in removed for u in preds[v])]
     exits = local.coder.states_bdd(exit_nodes)
     goal = local.game.sys_goals[mode]
     return _Local(
@@ -587,6 +664,7 @@ def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, 
         exit_nodes=exit_nodes,
         replaced=replaced,
         entry_states=sorted(nodes[v].state for v in seeds),
+        seed_nodes=seeds,
         m_star=m_star,
         m_low=max((nodes[v].rgrad for v in exit_nodes.values()), default=0),
     )
@@ -613,7 +691,7 @@ def _solve_local(local: _LocalGame, problem: _Local, stats: Stats, earlier: dict
 
 
 def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, tuple],
-           new_goals: bool = False):
+           new_goals: bool = False, removed: frozenset = frozenset()):
     """All local problems on the local game's N: dict mode -> _Local, or a
     failure message; ``earlier`` as for :func:`_solve_local`; with
     ``new_goals`` the exits include new goal nodes (:func:`_solve_with_new_goals`)."""
@@ -622,40 +700,43 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
     region = local.region
     region_nodes = index.nodes_in(local.game, region, local.region_states)
     locals_: dict[int, _Local] = {}
-    problems = {mode: _mode_problem(local, index, mode, region, region_nodes, affected_nodes)
+    repaired = frozenset(goal_nodes)
+    problems = {mode: _mode_problem(local, index, mode, region, region_nodes, affected_nodes, repaired, removed)
                 for mode, affected_nodes in U.items() if affected_nodes}
     if new_goals:
         # New goal nodes may lead into any mode: every mode gets a problem.
-        kept = _kept_states(local, index, problems, stats)
+        kept = _kept_states(local, index, problems, removed)
         for mode in range(len(local.game.sys_goals)):
             if mode not in problems:
-                problems[mode] = _mode_problem(local, index, mode, region, region_nodes, [])
+                problems[mode] = _mode_problem(local, index, mode, region, region_nodes, [], repaired, removed)
         _solve_with_new_goals(local, problems, kept, stats, earlier)
     else:
         for p in problems.values():
             _solve_local(local, p, stats, earlier)
     for mode, p in problems.items():
-        missing = [s for s in p.entry_states if (c.cube(s) & p.win) == bdd.false]
+        missing = [v for v in p.seed_nodes if (c.cube(index.nodes[v].state) & p.win) == bdd.false]
         if missing:
-            return f"goal mode {mode}: the local problem is lost from {len(missing)} entry state(s)"
+            return _Lost(f"goal mode {mode}: the local problem is lost from {len(missing)} entry state(s)",
+                         entries=missing)
         p.seeds = list(p.entry_states)
         locals_[mode] = p
     for v in goal_nodes:
         node = index.nodes[v]
         target = next_mode(local.game, c.cube(node.state), node.mode)
         if target not in locals_:
-            p = _mode_problem(local, index, target, region, region_nodes, [])
+            p = _mode_problem(local, index, target, region, region_nodes, [], repaired, removed)
             _solve_local(local, p, stats, earlier)
             locals_[target] = p
         p = locals_[target]
         moves = _goal_moves(local, index, node.state, p)
         if moves is None:
-            return f"goal mode {target}: goal node {v} has no move into the patched mode {target}"
+            return _Lost(f"goal mode {target}: goal node {v} has no move into the patched mode {target}",
+                         goal_node=v)
         p.goal_moves[v] = moves
     return locals_
 
 
-def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], stats: Stats) -> list[Any]:
+def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], removed: frozenset) -> list[Any]:
     """Per mode, the states of its nodes that the patch keeps, among the
     nodes in N and one step from it: where a new goal node may go."""
     game, bdd = local.game, local.bdd
@@ -664,7 +745,7 @@ def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], 
     for v in index.nodes_in(game, local.region | post):
         n = index.nodes[v]
         p = problems.get(n.mode)
-        if p is None or v not in p.replaced:
+        if v not in removed and (p is None or v not in p.replaced):
             by_mode[n.mode].add(n.state)
     return [local.coder.states_bdd(states) for states in by_mode]
 

@@ -422,7 +422,35 @@ def test_patch_through_new_goal_nodes(text, edc):
     assert verify(apply_changes(game, parse_edc(edc, spec)), result).ok
 
 
-@pytest.mark.parametrize("text", [ARBITER2, LIFT2], ids=["arbiter2", "lift2"])
+# gr1c's trivial_partwin.spc: the environment may keep ze up once it is up.
+PARTWIN = """\
+ENV: x ze;
+SYS: y zs;
+ENVINIT: x & !ze;
+ENVTRANS: [] (zs -> ze') & []((!ze & !zs) -> !ze');
+ENVGOAL: []<>x;
+SYSINIT: y;
+SYSTRANS:;
+SYSGOAL: []<>y&x & []<>!y & []<> !ze;
+"""
+
+
+def test_kept_goal_nodes_leading_into_a_lost_state_are_replanned():
+    """Letting the environment raise ze from (0 0 0 0) makes that state
+    losing in every mode.  Two goal nodes lead there: the one at that very
+    state has no move left and is removed; the initial goal node and the
+    other one are re-planned (their moves are chosen again).  The paper's
+    local problem alone is lost at maximal N here."""
+    spec, game = load(PARTWIN)
+    strategy = synthesize(game).strategy
+    changes = parse_edc("0 0 0 0\nrelax 0 0 0 0 0 1\n", spec)
+    result, changed, report = patch(game, strategy, changes, check="full")
+    assert report.propagated > 0 and report.new_goal_nodes
+    assert verify(changed, result).ok
+    assert not [n for n in result.nodes if n.state == (0, 0, 0, 0)]
+
+
+@pytest.mark.parametrize("text", [ARBITER2, LIFT2, PARTWIN], ids=["arbiter2", "lift2", "partwin"])
 def test_random_changes_never_give_an_internal_error(text):
     """Random restrict/relax/block changes around random nodes: every patch
     verifies against the changed game, and a patch is refused only with a
