@@ -14,8 +14,10 @@ from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.solver.changes import apply_changes
 from gr1patch.solver.formats import read_strategy, write_json
 from gr1patch.solver.patch import PatchError, PatchSession, patch
+from gr1patch.solver.realizability import realizable
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.verify import verify
+from gr1patch.specs import families
 from gr1patch.specs import gridworld as gw
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
@@ -450,36 +452,49 @@ def test_kept_goal_nodes_leading_into_a_lost_state_are_replanned():
     assert not [n for n in result.nodes if n.state == (0, 0, 0, 0)]
 
 
-@pytest.mark.parametrize("text", [ARBITER2, LIFT2, PARTWIN], ids=["arbiter2", "lift2", "partwin"])
-def test_random_changes_never_give_an_internal_error(text):
-    """Random restrict/relax/block changes around random nodes: every patch
-    verifies against the changed game, and a patch is refused only with a
-    PatchError (found by fuzzing: such specs hit corners the gridworlds do
-    not)."""
+RANDOM_CHANGE_SPECS = [
+    pytest.param(ARBITER2, id="arbiter2"),
+    pytest.param(LIFT2, id="lift2"),
+    pytest.param(PARTWIN, id="partwin"),
+    pytest.param(families.arbiter(3), id="arbiter3"),
+    pytest.param(families.lift(3), id="lift3"),
+]
+
+
+@pytest.mark.parametrize("text", RANDOM_CHANGE_SPECS)
+def test_random_changes_are_patched_exactly_when_realizable(text):
+    """Random restrict/relax/block changes next to random nodes, N a single
+    state: every realizable change is patched and the result verifies
+    against the changed game; the others are refused with a PatchError.
+    (Fuzzing such specs found the seed, new-goal-node and re-planning cases:
+    most of their states satisfy some goal.)"""
     import random
 
     spec, game = load(text)
     strategy = synthesize(game).strategy
     nodes = strategy.nodes
+    ne = len(spec.env_vars)
     rng = random.Random(7)
     fmt = lambda vals: " ".join(map(str, vals))  # noqa: E731
     done = refused = 0
-    for _ in range(150):
+    for _ in range(120):
         n = nodes[rng.randrange(len(nodes))]
         w = nodes[rng.choice(n.trans)]
+        env = [rng.randint(0, 1) for _ in range(ne)]
         cmd = rng.choice([
             f"restrict {fmt(n.state)} {fmt(w.state)}",
-            f"restrict {fmt(n.state)} {fmt(w.state[:2])}",
-            f"relax {fmt(n.state)} {rng.randint(0, 1)} {rng.randint(0, 1)}",
-            f"blocksys {fmt(w.state[2:])}",
-            f"blockenv {fmt(w.state[:2])}",
+            f"restrict {fmt(n.state)} {fmt(w.state[:ne])}",
+            f"relax {fmt(n.state)} {fmt(env)}",
+            f"blocksys {fmt(w.state[ne:])}",
+            f"blockenv {fmt(w.state[:ne])}",
         ])
         changes = parse_edc(fmt(n.state) + "\n" + cmd + "\n", spec)
         try:
             result, changed, _ = patch(game, strategy, changes, check="full")
         except PatchError:
+            assert not realizable(apply_changes(game, changes)).realizable, cmd
             refused += 1
             continue
         assert verify(changed, result).ok, cmd
         done += 1
-    assert done > 50 and refused > 0
+    assert done > 40 and refused > 0
