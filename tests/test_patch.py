@@ -19,6 +19,7 @@ from gr1patch.solver.synth import synthesize
 from gr1patch.solver.verify import verify
 from gr1patch.specs import families
 from gr1patch.specs import gridworld as gw
+from test_explicit import PARTWIN  # gr1c's trivial_partwin.spc
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
 CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus" / "gr1c" / "patching"
@@ -424,17 +425,6 @@ def test_patch_through_new_goal_nodes(text, edc):
     assert verify(apply_changes(game, parse_edc(edc, spec)), result).ok
 
 
-# gr1c's trivial_partwin.spc: the environment may keep ze up once it is up.
-PARTWIN = """\
-ENV: x ze;
-SYS: y zs;
-ENVINIT: x & !ze;
-ENVTRANS: [] (zs -> ze') & []((!ze & !zs) -> !ze');
-ENVGOAL: []<>x;
-SYSINIT: y;
-SYSTRANS:;
-SYSGOAL: []<>y&x & []<>!y & []<> !ze;
-"""
 
 
 def test_kept_goal_nodes_leading_into_a_lost_state_are_replanned():
