@@ -495,6 +495,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     local = _LocalGame(changed, region, region_states)
     new_goals = False
     removed: set[int] = set()
+    real: bool | None = None  # phi' realizable; checked once, only on a failure path
     while True:
         if (affected_states & ~region) == game.false:
             failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals, frozenset(removed))
@@ -508,12 +509,15 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
             # Last resorts on this N, before failing (module docstring):
             # local strategies may also end in new goal nodes; then the
             # kept goal nodes that lead where the local problems are lost
-            # are re-planned, or removed when they have no move left.
-            if not new_goals and (failure.entries or failure.goal_node is not None):
+            # are re-planned, or removed when they have no move left.  None
+            # of it can succeed on an unrealizable phi' (checked once).
+            if real is None and (failure.entries or failure.goal_node is not None):
+                real = realizable(changed, init).realizable
+            if real and not new_goals:
                 new_goals = True
                 report.new_goal_nodes = True
                 continue
-            if new_goals and _propagate(index, failure, U, goal_nodes, removed):
+            if real and new_goals and _propagate(index, failure, U, goal_nodes, removed):
                 report.propagated += 1
                 affected_states = c.states_bdd(
                     {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
@@ -526,7 +530,9 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
             # Say why: a global realizability check of phi' (only on this
             # failure path) tells an unrealizable changed game apart from a
             # local problem lost at maximal N.
-            if not realizable(changed, init).realizable:
+            if real is None:
+                real = realizable(changed, init).realizable
+            if not real:
                 why = "the changed game is unrealizable (the system has no winning strategy for it)"
             else:
                 why = "the changed game is realizable, but the local problem is lost at maximal N"
