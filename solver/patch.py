@@ -136,7 +136,7 @@ class PatchReport:
     pre_calls: int = 0
     unchanged: bool = False
     new_goal_nodes: bool = False  # local strategies allowed to end in new goal nodes
-    propagated: int = 0  # rounds that re-planned or removed kept goal nodes
+    replan_rounds: int = 0  # rounds that re-planned or removed kept goal nodes (_propagate)
     timings: dict[str, float] = field(default_factory=dict)
     # () -> (env, sys) conjuncts kept on N; counted only when read.
     _conjuncts: Any = field(default=None, repr=False, compare=False)
@@ -177,7 +177,7 @@ class PatchReport:
             },
             "pre_calls": self.pre_calls,
             "new_goal_nodes": self.new_goal_nodes,
-            "goal_nodes_replanned_rounds": self.propagated,
+            "replan_rounds": self.replan_rounds,
             "unchanged": self.unchanged,
             "timings": self.timings,
         }
@@ -190,7 +190,7 @@ class PatchReport:
             f"N: {self.n_states_initial} states given, {self.n_states_final} used "
             f"({self.grow_steps} growth steps"
             + ("; local strategies may end in new goal nodes" if self.new_goal_nodes else "")
-            + (f"; {self.propagated} round(s) re-planning kept goal nodes" if self.propagated else "") + ")",
+            + (f"; {self.replan_rounds} round(s) re-planning kept goal nodes" if self.replan_rounds else "") + ")",
             f"TRANS conjuncts kept on N: env {self.conjuncts_kept[0]}/{self.conjuncts_total[0]}, "
             f"sys {self.conjuncts_kept[1]}/{self.conjuncts_total[1]}",
         ]
@@ -518,7 +518,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
                 report.new_goal_nodes = True
                 continue
             if real and new_goals and _propagate(index, failure, U, goal_nodes, removed):
-                report.propagated += 1
+                report.replan_rounds += 1
                 affected_states = c.states_bdd(
                     {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
                     | {nodes[v].state for v in removed})

@@ -437,7 +437,7 @@ def test_kept_goal_nodes_leading_into_a_lost_state_are_replanned():
     strategy = synthesize(game).strategy
     changes = parse_edc("0 0 0 0\nrelax 0 0 0 0 0 1\n", spec)
     result, changed, report = patch(game, strategy, changes, check="full")
-    assert report.propagated > 0 and report.new_goal_nodes
+    assert report.replan_rounds > 0 and report.new_goal_nodes
     assert verify(changed, result).ok
     assert not [n for n in result.nodes if n.state == (0, 0, 0, 0)]
 
