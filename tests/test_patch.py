@@ -488,3 +488,45 @@ def test_random_changes_are_patched_exactly_when_realizable(text):
         assert verify(changed, result).ok, cmd
         done += 1
     assert done > 40 and refused > 0
+
+
+def test_session_chain_of_random_changes_keeps_its_index(monkeypatch):
+    """Successive random changes on a three-client arbiter through one
+    PatchSession (patches through new goal nodes included): every result
+    verifies, refusals leave the session as it was, and the index stays the
+    automaton's (node ids, (state, mode) keys, predecessor lists, the BDD of
+    the node states)."""
+    import random
+    from collections import Counter
+
+    from gr1patch.solver import patch as patch_module
+    from gr1patch.solver.changes import coder
+
+    monkeypatch.setattr(patch_module, "SCAN_NODES", 0)
+    spec, game = load(families.arbiter(3))
+    session = PatchSession(game, synthesize(game).strategy)
+    rng = random.Random(3)
+    fmt = lambda vals: " ".join(map(str, vals))  # noqa: E731
+    done = new_goals = 0
+    for _ in range(25):
+        nodes = session.strategy.nodes
+        n = nodes[rng.randrange(len(nodes))]
+        w = nodes[rng.choice(n.trans)]
+        env = [rng.randint(0, 1) for _ in range(3)]
+        cmd = rng.choice([f"restrict {fmt(n.state)} {fmt(w.state)}", f"relax {fmt(n.state)} {fmt(env)}"])
+        before = session.strategy
+        try:
+            session.apply(parse_edc(fmt(n.state) + "\n" + cmd + "\n", spec))
+        except PatchError:
+            assert session.strategy is before
+            continue
+        done += 1
+        new_goals += session.reports[-1].new_goal_nodes
+        assert verify(session.game, session.strategy).ok, cmd
+        index = session._index
+        assert {(m.state, m.mode): i for i, m in enumerate(index.nodes)} == index.by_key
+        assert Counter((j, i) for i, m in enumerate(index.nodes) for j in m.trans) == \
+            Counter((j, i) for j, ps in enumerate(index.preds) for i in ps)
+        if index.node_states is not None:
+            assert index.node_states == coder(game).states_bdd(m.state for m in index.nodes)
+    assert done >= 10 and new_goals > 0
