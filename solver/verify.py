@@ -258,6 +258,7 @@ class _Checker:
         self._assignment: dict[int, dict] = {}
         self._sys_tables = [_GoalTable(game, g) for g in game.sys_goals]
         self._env_tables = [_GoalTable(game, g) for g in game.env_goals]
+        self._primed: dict[int, Any] = {}
         self._sat_sys: dict[int, list[bool]] = {}
         self._sat_env: dict[int, list[bool]] = {}
         self.n_goals = len(game.sys_goals)
@@ -271,6 +272,14 @@ class _Checker:
         if a is None:
             a = self._assignment[i] = self.game.state_assignment(self.nodes[i].state)
         return a
+
+    def primed_cube(self, i: int):
+        """Node ``i``'s state over primed bits (each node is a successor of
+        many: built once)."""
+        c = self._primed.get(i)
+        if c is None:
+            c = self._primed[i] = self.game.state_cube(self.nodes[i].state, primed=True)
+        return c
 
     def holds(self, i: int, u) -> bool:
         return self.game.bdd.let(self.assignment(i), u) == self.game.bdd.true
@@ -403,7 +412,7 @@ class _Checker:
             targets = [j for j in self.succs[i] if self.good[j]]
             s = bdd.false
             for j in targets:
-                s |= game.state_cube(nodes[j].state, primed=True)
+                s |= self.primed_cube(j)
             missing = allowed_env & ~bdd.exist(game.yp_bits, s)
             if missing != bdd.false:
                 env_names = [v.name for v in game.env_vars]
@@ -422,7 +431,7 @@ class _Checker:
                 )
             if s & ~legal != bdd.false:
                 for j in targets:
-                    c = game.state_cube(nodes[j].state, primed=True)
+                    c = self.primed_cube(j)
                     if c & ~allowed_env != bdd.false:
                         res.add("illegal-env",
                                 f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
@@ -466,19 +475,22 @@ class _Checker:
         if not (self.good[i] and self.in_range(i) and self.good[j] and self.in_range(j)):
             return
         res, node, succ = self.res, self.nodes[i], self.nodes[j]
-        states = [self.named(node.state), self.named(succ.state)]
+        # The states by name only for a violation (this runs on every edge).
+        states = lambda: [self.named(node.state), self.named(succ.state)]  # noqa: E731
         if node.rgrad != 0:
             if succ.mode != node.mode:
                 res.add("annotation-mode",
                         f"rgrad {node.rgrad} > 0 but mode {node.mode} -> {succ.mode}",
-                        [i, j], states)
+                        [i, j], states())
+                return
+            if node.rgrad > succ.rgrad:
                 return
             blocked = any(not a and not b for a, b in zip(self.sat_env(i), self.sat_env(j)))
-            if not blocked and not node.rgrad > succ.rgrad:
+            if not blocked:
                 res.add("annotation-progress",
                         f"rgrad {node.rgrad} -> {succ.rgrad} and no env goal "
                         "violated at both ends",
-                        [i, j], states)
+                        [i, j], states())
         else:
             sat = self.sat_sys(i)
             unmet = [r for r in _between(node.mode, succ.mode, self.n_goals) if not sat[r]]
@@ -486,7 +498,7 @@ class _Checker:
                 res.add("annotation-advance",
                         f"mode {node.mode} -> {succ.mode} skips sys goal(s) "
                         f"{', '.join(map(str, unmet))} that the state does not satisfy",
-                        [i, j], states)
+                        [i, j], states())
 
     # -- 5. the GR(1) objective on the automaton graph ----------------------
     def reachable(self) -> set[int]:
