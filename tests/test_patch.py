@@ -530,3 +530,34 @@ def test_session_chain_of_random_changes_keeps_its_index(monkeypatch):
         if index.node_states is not None:
             assert index.node_states == coder(game).states_bdd(m.state for m in index.nodes)
     assert done >= 10 and new_goals > 0
+
+
+@pytest.mark.parametrize("text, edc", [
+    (ARBITER2, "0 1 1 0\nrestrict 0 1 1 0 0 1 0 0\n"),
+    (PARTWIN, "0 0 0 0\nrelax 0 0 0 0 0 1\n"),
+])
+def test_incremental_check_catches_a_broken_new_goal_node(text, edc):
+    """The default check (verify_local) must not let a bad result through on
+    the last-resort paths either: drop one successor of a node the patch
+    created or re-planned, and the incremental check fails."""
+    from gr1patch.solver.automaton import Node, Strategy
+    from gr1patch.solver.changes import neighbourhood_bdd
+    from gr1patch.solver.verify import verify_local
+
+    spec, game = load(text)
+    strategy = synthesize(game).strategy
+    changes = parse_edc(edc, spec)
+    result, changed, report = patch(game, strategy, changes, check=False)
+    assert report.new_goal_nodes
+    old = {(n.state, n.mode): n.trans for n in strategy.nodes}
+    touched = [i for i, n in enumerate(result.nodes) if len(n.trans) > 1 and n.rgrad == 0
+               and [result.nodes[j].state for j in n.trans]
+               != [strategy.nodes[j].state for j in old.get((n.state, n.mode), [])]]
+    assert touched
+    region = neighbourhood_bdd(game, changes)
+    assert verify_local(changed, strategy, result, region, original_game=game).ok
+    for i in touched:
+        nodes = [Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans)) for n in result.nodes]
+        nodes[i].trans = nodes[i].trans[1:]
+        broken = Strategy(result.env, result.sys, nodes, dict(result.extra))
+        assert not verify_local(changed, strategy, broken, region, original_game=game).ok, i
