@@ -263,6 +263,7 @@ class _LocalGame:
         self.xp, self.yp = set(changed.xp_bits), set(changed.yp_bits)
         self.cur = set(changed.x_bits + changed.y_bits)
         self._succ: MintermEnumerator | None = None
+        self._choose: Callable[..., list[tuple[int, ...]]] | None = None
         if backend_name(bdd) == "cudd":
             from dd.cudd import and_exists as rel_prod
 
@@ -285,6 +286,15 @@ class _LocalGame:
     def at(self, relation: Any, state: tuple[int, ...]) -> Any:
         """The cofactor of a relation over (current, next) bits at ``state``."""
         return self.rel_prod(relation, self.coder.cube(state), self.cur)
+
+    def chooser(self) -> Callable[..., list[tuple[int, ...]]]:
+        """The changed game's ``successor_chooser``, one per local game, so
+        that the goal nodes of one pass share its memo; each pass (the goal
+        moves of ``_solve``, the merge) clears it when done, since the memo
+        holds BDD nodes."""
+        if self._choose is None:
+            self._choose = self.game.successor_chooser()
+        return self._choose
 
     def successors(self, moves: Any) -> list[tuple[int, ...]]:
         """The next states of ``moves`` (over env', sys'), sorted."""
@@ -726,19 +736,22 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
                          entries=missing)
         p.seeds = list(p.entry_states)
         locals_[mode] = p
-    for v in goal_nodes:
-        node = index.nodes[v]
-        target = next_mode(local.game, c.cube(node.state), node.mode)
-        if target not in locals_:
-            p = _mode_problem(local, index, target, region, region_nodes, [], repaired, removed)
-            _solve_local(local, p, stats, earlier)
-            locals_[target] = p
-        p = locals_[target]
-        moves = _goal_moves(local, index, node.state, p)
-        if moves is None:
-            return _Lost(f"goal mode {target}: goal node {v} has no move into the patched mode {target}",
-                         goal_node=v)
-        p.goal_moves[v] = moves
+    try:
+        for v in goal_nodes:
+            node = index.nodes[v]
+            target = next_mode(local.game, c.cube(node.state), node.mode)
+            if target not in locals_:
+                p = _mode_problem(local, index, target, region, region_nodes, [], repaired, removed)
+                _solve_local(local, p, stats, earlier)
+                locals_[target] = p
+            p = locals_[target]
+            moves = _goal_moves(local, index, node.state, p)
+            if moves is None:
+                return _Lost(f"goal mode {target}: goal node {v} has no move into the patched mode {target}",
+                             goal_node=v)
+            p.goal_moves[v] = moves
+    finally:
+        local.chooser().clear()
     return locals_
 
 
@@ -821,31 +834,37 @@ def _kept(index: _Index, p: _Local, state: tuple[int, ...]) -> int | None:
 def _goal_moves(local: _LocalGame, index: _Index, state, p: _Local):
     """For a repaired goal node: per env move, a successor state in mode p (or None).
 
-    The successor is a kept node of mode p where one exists (the least such
-    state), else the least state of p's local winning set."""
+    The successor is a kept node of mode p where one exists, else a state of
+    p's local winning set.  Kept nodes in N are p's exits (inside the
+    winning set, so the chooser prefers them); kept nodes outside N are
+    found by enumerating only the moves that leave N, which are few."""
+    game = local.game
+    false = local.false
     env_moves, sys_here = local.moves_at(state)
-    if env_moves == local.false:
+    if env_moves == false:
         return []
     moves = env_moves & sys_here
-    into_win = moves & local.game.prime(p.win)
-    n_env = len(local.game.env_vars)
+    into_win = moves & game.prime(p.win)
+    n_env = len(game.env_vars)
     choice: dict[tuple[int, ...], tuple[int, ...]] = {}
-    for t in local.successors(into_win):
-        e = t[:n_env]
-        if e not in choice:
-            choice[e] = t
-    for t in local.successors(moves):
-        if _kept(index, p, t) is not None:
+    if into_win != false:
+        for t in local.chooser()(into_win, into_win & game.prime(p.exits)):
+            choice[t[:n_env]] = t
+    leaving = moves & ~game.prime(local.region)
+    if leaving != false:
+        for t in local.successors(leaving):
             e = t[:n_env]
             old = choice.get(e)
-            if old is None or _kept(index, p, old) is None:
+            if _kept(index, p, t) is not None and (old is None or _kept(index, p, old) is None):
                 choice[e] = t
-    covered = local.false
-    for e in choice:
-        covered |= local.game.env_cube(e, primed=True)
-    if (env_moves & ~covered) != local.false:
+    if len(choice) < _count(local.bdd, env_moves, len(local.xp)):
         return None
     return sorted(choice.values())
+
+
+def _count(bdd: Any, u: Any, nvars: int) -> int:
+    """Minterms of ``u`` over ``nvars`` variables (its support among them)."""
+    return int(round(bdd.count(u, nvars=nvars))) if nvars else int(u != bdd.false)
 
 
 def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, report) -> None:
@@ -878,7 +897,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
     created: dict[tuple[tuple[int, ...], int], int] = {}  # key -> id of its new node
     queue: deque = deque()
     new_trans: dict[int, list[int]] = {}  # rewritten nodes: id -> new successors
-    choose = game.successor_chooser()
+    choose = local.chooser()
     prefer: dict[int, Any] = {mode: game.prime(p.exits) for mode, p in locals_.items()}
 
     def ref_for(state, mode) -> int:
