@@ -43,9 +43,9 @@ def guarded(fn: Callable) -> Callable:
 def read_input(path: str) -> tuple[str, str]:
     """(text, display name) of a file argument; ``-`` is standard input."""
     if path == "-":
-        return sys.stdin.read(), "<stdin>"
+        return sys.stdin.read().removeprefix("\ufeff"), "<stdin>"
     try:
-        return Path(path).read_text(encoding="utf-8"), path
+        return Path(path).read_text(encoding="utf-8-sig"), path
     except UnicodeDecodeError:
         raise InputError("file is not UTF-8 text", path)
 

@@ -230,7 +230,7 @@ def _fast_parse(text: str, spec: Spec, file: str) -> EdgeChanges | None:
 def parse_edc_file(path: str | Path, spec: Spec) -> EdgeChanges:
     """Read ``path`` (UTF-8) and parse it as edge changes for ``spec``."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise EdcError("file is not UTF-8 text", str(path)) from None
     return parse_edc(text, spec, str(path))

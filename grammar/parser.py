@@ -181,7 +181,7 @@ def parse_spec_file(path: str | Path, init: InitMode = InitMode.ALL_ENV_EXIST_SY
     """Read ``path`` (UTF-8) and parse it as a specification."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise SpecError("file is not UTF-8 text", str(path)) from None
     return parse_spec(text, str(path), init)

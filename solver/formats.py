@@ -322,7 +322,7 @@ def read_strategy(text: str, file: str = "<input>", spec: SpecLike = None) -> St
 def read_strategy_file(path: str | Path, spec: SpecLike = None) -> Strategy:
     """``read_strategy`` on the contents of ``path`` (UTF-8)."""
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        text = Path(path).read_text(encoding="utf-8-sig")
     except UnicodeDecodeError:
         raise InputError("file is not UTF-8 text", str(path))
     return read_strategy(text, str(path), spec)

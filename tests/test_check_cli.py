@@ -100,6 +100,20 @@ def test_edc_option(spec_file, tmp_path):
     assert "c.edc: 1 neighbourhood state, 1 restrict, 1 blocksys" in r.stdout
 
 
+def test_byte_order_mark_is_ignored(tmp_path):
+    # Windows editors start UTF-8 files with a BOM; positions stay those of the text.
+    spec = tmp_path / "bom.spc"
+    spec.write_bytes(b"\xef\xbb\xbf" + SPEC.encode())
+    edc = tmp_path / "bom.edc"
+    edc.write_bytes(b"\xef\xbb\xbf0 1 2\nblocksys 0 4\n")
+    r = run(["check", str(spec), "--edc", str(edc)])
+    assert r.exit_code == 0, r.output
+    assert "bom.edc: 1 neighbourhood state" in r.stdout
+    spec.write_bytes(b"\xef\xbb\xbfENV: e;\nSYS: x;\nSYSGOAL: []<> (x &);\n")
+    r = run(["check", str(spec)])
+    assert r.exit_code == 2 and "bom.spc:3:" in r.stderr
+
+
 def test_missing_file_is_bad_input(tmp_path):
     r = run(["check", str(tmp_path / "none.spc")])
     assert r.exit_code == 2
