@@ -7,8 +7,7 @@ import time
 
 import click
 
-from gr1patch.compiler import compile_spec
-from gr1patch.grammar import parse_spec
+from gr1patch.compiler.store import load_or_compile, store_dir
 from gr1patch.grammar.ast import InitMode
 from gr1patch.solver import Stats, Unrealizable, realizable as decide, synthesize
 from gr1patch.solver.formats import WRITERS
@@ -44,16 +43,20 @@ def log(verbose: bool, message: str) -> None:
 
 
 def load_game(spec_path: str, init: InitMode, bdd: str | None, verbose: bool):
-    """Parse, report warnings, compile; (spec, game)."""
+    """Parse, report warnings, compile, or take all three from the store of
+    compiled games (``compiler.store``); (spec, game)."""
     t0 = time.perf_counter()
     text, name = read_input(spec_path)
-    spec = parse_spec(text, name, init=init)
+    spec, game, hit = load_or_compile(text, name, init=init, backend=bdd)
     for w in spec.warnings:
         click.echo(w.format(), err=True)
-    t1 = time.perf_counter()
-    game = compile_spec(spec, backend=bdd)
-    t2 = time.perf_counter()
-    log(verbose, f"parse {t1 - t0:.3f} s, compile {t2 - t1:.3f} s ({game.backend})")
+    t = time.perf_counter() - t0
+    if hit:
+        log(verbose, f"compiled game read from the store in {t:.3f} s ({game.backend}; {store_dir()})")
+    else:
+        tm = game.timings
+        stored = f", stored {tm['store']:.3f} s" if "store" in tm else ""
+        log(verbose, f"parse {tm['parse']:.3f} s, compile {tm['compile']:.3f} s{stored} ({game.backend})")
     return spec, game
 
 

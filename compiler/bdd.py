@@ -43,13 +43,21 @@ def default_reorder() -> bool | None:
     return REORDER_CHOICES[text]
 
 
+#: CUDD's computed table starts at this many entries and grows by itself
+#: when it pays.  dd's default (2**18) costs 6-7 ms to allocate per manager,
+#: as much as compiling a paper gridworld; 2**14 takes 0.3 ms, and arbiter(8),
+#: lift(9), jit/2trolls and the 1024x1024 corpus gridworld synthesized no
+#: slower with it (2026-12-13).
+CUDD_INITIAL_CACHE = 2**14
+
+
 def new_manager(backend: str | None = None) -> Any:
     """A fresh BDD manager of the given backend (see ``default_backend``)."""
     name = backend or default_backend()
     if name == "cudd":
         import dd.cudd
 
-        return dd.cudd.BDD()
+        return dd.cudd.BDD(initial_cache_size=CUDD_INITIAL_CACHE)
     if name == "autoref":
         import dd.autoref
 

@@ -12,6 +12,10 @@ two ways to a strategy for the changed spec, each timed in-process with
   ``compiler.cache.compile_text``, filled by the nominal synthesis (the
   product path: patch right after synth in one process),
   (``check=False``; the nominal strategy is the in-memory one);
+- **patch stored**: the same, but the compiled game is read from the
+  on-disk store (``compiler.store``, in a temp dir), which the nominal
+  synthesis filled: the command-line path, ``gr1patch synth`` then
+  ``gr1patch patch`` in another process;
 
 and the *warm* times, with the compiled games in memory: ``synthesize`` on
 the compiled changed game vs ``patch`` on the compiled original game.  Both
@@ -32,12 +36,15 @@ from __future__ import annotations
 import csv
 import math
 import statistics
+import tempfile
 import time
 from dataclasses import asdict, dataclass, field, fields
+from pathlib import Path
 from typing import Callable, Iterable, Optional
 
 from gr1patch.compiler import compile_spec
 from gr1patch.compiler.cache import compile_text
+from gr1patch.compiler.store import load_or_compile
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.grammar.errors import InputError
 from gr1patch.specs.gridworld import block, gridworld, solver_realizable, world_spec
@@ -114,6 +121,9 @@ class Trial:
     # is reused from the in-process cache (parse_edc + patch are timed).
     patch_cached: Optional[float] = None
     ratio_cached: Optional[float] = None
+    # Cold patch with the compiled game read from the on-disk store.
+    patch_stored: Optional[float] = None
+    ratio_stored: Optional[float] = None
     global_warm: Optional[float] = None
     patch_warm: Optional[float] = None
     ratio_cold: Optional[float] = None
@@ -192,6 +202,16 @@ def _cached_patch(text: str, edc: str, strategy) -> dict:
     return {"total": time.perf_counter() - t0, "result": result}
 
 
+def _stored_patch(text: str, edc: str, strategy, directory) -> dict:
+    t0 = time.perf_counter()
+    spec, game, hit = load_or_compile(text, "<nominal>", directory=directory)
+    if not hit:
+        raise AssertionError("the nominal game is not in the store")
+    changes = parse_edc(edc, spec, "<block.edc>")
+    result = patch(game, strategy, changes, check=False)
+    return {"total": time.perf_counter() - t0, "result": result}
+
+
 def _timed(fn: Callable[[], object]) -> dict:
     t0 = time.perf_counter()
     out = fn()
@@ -243,6 +263,10 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
             p["total"], p["parse"], p["compile"], p["parse_edc"], p["patch"])
         patched, report = p["result"]
         t.patch_cached = _median_runs(lambda: _cached_patch(text, b.edc_text, nominal), repeat)["total"]
+        with tempfile.TemporaryDirectory(prefix="gr1patch-bench-store-") as where:
+            load_or_compile(text, "<nominal>", directory=Path(where))  # what gr1patch synth stores
+            t.patch_stored = _median_runs(
+                lambda: _stored_patch(text, b.edc_text, nominal, Path(where)), repeat)["total"]
         t.grow_steps = report.grow_steps
         t.n_states_initial, t.n_states_final = report.n_states_initial, report.n_states_final
         t.nodes_global, t.nodes_patched = len(global_strategy.nodes), len(patched.nodes)
@@ -258,6 +282,7 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         t.nodes_added = pw["result"][2].nodes_added
         t.ratio_cold = t.patch_cold / t.global_cold
         t.ratio_cached = t.patch_cached / t.global_cold
+        t.ratio_stored = t.patch_stored / t.global_cold
         t.ratio_warm = t.patch_warm / t.global_warm
 
         stage = "verification"
@@ -303,6 +328,7 @@ class Summary:
     cold: tuple[float, float, float, float]  # min, mean, max, std dev
     warm: tuple[float, float, float, float]
     cached: tuple[float, float, float, float]
+    stored: tuple[float, float, float, float] = (math.nan,) * 4
     work: tuple[float, float, float, float] = (math.nan,) * 4  # Pre calls patch / synthesize
     mean_times: dict[str, float] = field(default_factory=dict)
     mean_phases: dict[str, float] = field(default_factory=dict)
@@ -335,9 +361,11 @@ def summarize(results: list[Trial]) -> list[Summary]:
             config=label, density=ts[0].density, trials=len(ts), ok=len(ok),
             cold=_stats([t.ratio_cold for t in ok]), warm=_stats([t.ratio_warm for t in ok]),
             cached=_stats([t.ratio_cached for t in ok]),
+            stored=_stats([t.ratio_stored for t in ok]),
             work=_stats([t.pre_patch / t.pre_global for t in ok if t.pre_patch is not None and t.pre_global]),
             mean_times={k: _mean(getattr(t, k) for t in ok)
-                        for k in ("global_cold", "patch_cold", "patch_cached", "global_warm", "patch_warm",
+                        for k in ("global_cold", "patch_cold", "patch_cached", "patch_stored", "global_warm",
+                                  "patch_warm",
                                   "pre_global", "pre_patch", "nodes_global", "nodes_added")},
             mean_phases={k: _mean(getattr(t, k) for t in ok)
                          for k in ("patch_parse", "patch_compile", "patch_parse_edc", "patch_patch",
@@ -400,10 +428,16 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cached] for s in sums],
     )
-    out += ["", "Mean absolute times (ms)", ""]
-    keys = ("global_cold", "patch_cold", "patch_cached", "global_warm", "patch_warm")
+    out += ["", "Cold ratio with the nominal game from the on-disk store (gr1patch synth, then gr1patch"
+            " patch in another process: read + parse_edc + patch / global cold)", ""]
     out += _fmt_table(
-        ["config", "global cold", "patch cold", "patch cached", "global warm", "patch warm"],
+        ["config", "density", "N", "ok"] + ratio_cols,
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.stored] for s in sums],
+    )
+    out += ["", "Mean absolute times (ms)", ""]
+    keys = ("global_cold", "patch_cold", "patch_cached", "patch_stored", "global_warm", "patch_warm")
+    out += _fmt_table(
+        ["config", "global cold", "patch cold", "patch cached", "patch stored", "global warm", "patch warm"],
         [[s.config] + [_ms(s.mean_times[k]) for k in keys] for s in sums],
     )
     out += ["", "Where the cold time goes (mean ms)", ""]

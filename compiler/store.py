@@ -1,0 +1,253 @@
+"""An on-disk store of compiled games, so that ``gr1patch patch`` run after
+``gr1patch synth`` on the same file skips parsing and compiling it.
+
+Parsing and compiling a spec costs as much in ``patch`` as in ``synth``
+(the paper's gridworlds: 40-60 ms, against 2-4 ms for the patch itself), so
+without a store the command-line patch can never be much cheaper than a
+global resynthesis.  ``load_or_compile`` looks the spec up first and
+stores what it compiles on a miss.
+
+**Key.**  A SHA-256 of the exact text, the display name (it is in error
+messages), the initial-condition interpretation, the backend, the
+reordering choice, this format's version and a digest of the source of
+``grammar/`` and ``compiler/`` (so a changed front end or compiler never
+reads an entry it did not write).  Any edit of the file is a miss.
+
+**Entry.**  The parsed ``Spec`` (its warnings are replayed on a hit), the
+bits in level order, and the game's BDDs as one table of nodes (variable,
+else-child, then-child; children before parents, complement edges as
+negative references) with the roots of every ``Game`` field.  Rebuilding
+with ``find_or_add`` is one unique-table lookup per node: about 1 ms for
+a paper gridworld, against 60 ms to parse and compile it.
+
+**Safety.**  Entries are written to a temp file and renamed; a missing,
+truncated, corrupt or foreign entry is a miss (never an error), and so is
+an unwritable directory.  Unpickling is restricted to the AST and
+builtins, so an entry cannot run code.
+
+Location: ``$GR1PATCH_CACHE_DIR``, else ``$XDG_CACHE_HOME/gr1patch``, else
+``~/.cache/gr1patch``; it keeps the ``MAX_ENTRIES`` most recently used
+entries.  ``GR1PATCH_CACHE=off`` turns the store off.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import os
+import pickle
+import tempfile
+import time
+from importlib.resources import files
+from pathlib import Path
+from typing import Any
+
+from gr1patch.grammar import parse_spec
+from gr1patch.grammar.ast import InitMode, Spec
+
+from .bdd import backend_name, default_backend, default_reorder, new_manager, set_reordering
+from .game import Game, VarBits, compile_spec
+
+FORMAT = 1
+#: Entries kept; the least recently used go first.
+MAX_ENTRIES = 32
+#: Fields of ``Game`` that hold one BDD, and those that hold a list of BDDs.
+_ONE = ("env_init", "sys_init", "env_trans", "sys_trans", "care", "care_next")
+_MANY = ("env_trans_parts", "sys_trans_parts", "env_goals", "sys_goals")
+_source_digest: str | None = None
+
+
+def store_dir() -> Path | None:
+    """Where entries live, or None when the store is turned off."""
+    if os.environ.get("GR1PATCH_CACHE", "").strip().lower() in ("off", "0", "no", "false"):
+        return None
+    explicit = os.environ.get("GR1PATCH_CACHE_DIR")
+    if explicit:
+        return Path(explicit)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "gr1patch"
+
+
+def key(text: str, file: str, init: InitMode, backend: str, reorder: bool | None) -> str:
+    h = hashlib.sha256()
+    for part in (str(FORMAT), _sources(), file, init.value, backend, repr(reorder)):
+        h.update(part.encode("utf-8") + b"\0")
+    h.update(text.encode("utf-8"))
+    return h.hexdigest()
+
+
+def load_or_compile(
+    text: str,
+    file: str = "<string>",
+    init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
+    backend: str | None = None,
+    reorder: bool | None = None,
+    directory: Path | None = None,
+) -> tuple[Spec, Game, bool]:
+    """(spec, game, hit): from the store when it has this exact spec, else
+    parsed and compiled (``parse_spec`` errors propagate) and stored.
+    ``directory``: the store's location (default :func:`store_dir`)."""
+    backend = backend or default_backend()
+    if reorder is None:
+        reorder = default_reorder()
+    if directory is None:
+        directory = store_dir()
+    k = key(text, file, init, backend, reorder)
+    if directory is not None:
+        hit = load(directory / f"{k}.game", k, backend)
+        if hit is not None:
+            return hit[0], hit[1], True
+    t0 = time.perf_counter()
+    spec = parse_spec(text, file, init=init)
+    t1 = time.perf_counter()
+    game = compile_spec(spec, backend=backend, reorder=reorder)
+    game.timings["parse"] = t1 - t0
+    if directory is not None:
+        t2 = time.perf_counter()
+        save(directory / f"{k}.game", k, spec, game)
+        game.timings["store"] = time.perf_counter() - t2
+    return spec, game, False
+
+
+def save(path: Path, k: str, spec: Spec, game: Game) -> bool:
+    """Write the entry atomically; False (and nothing written) on any OS error."""
+    table: list[tuple[str, int, int]] = []
+    ids: dict[int, int] = {}
+    roots = {f: _ref(getattr(game, f), table, ids) for f in _ONE}
+    roots.update({f: [_ref(u, table, ids) for u in getattr(game, f)] for f in _MANY})
+    bdd = game.bdd
+    order = sorted(bdd.vars, key=bdd.level_of_var)
+    entry = {"format": FORMAT, "key": k, "spec": spec, "order": order, "nodes": table, "roots": roots,
+             "env_vars": game.env_vars, "sys_vars": game.sys_vars}
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".game")
+        try:
+            with os.fdopen(fd, "wb") as f:
+                pickle.dump(entry, f, protocol=pickle.HIGHEST_PROTOCOL)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+        _evict(path.parent)
+    except OSError:
+        return False
+    return True
+
+
+def _evict(directory: Path) -> None:
+    """Keep the ``MAX_ENTRIES`` most recently used entries (a hit touches its entry)."""
+    entries = sorted(directory.glob("*.game"), key=lambda p: p.stat().st_mtime, reverse=True)
+    for old in entries[MAX_ENTRIES:]:
+        old.unlink(missing_ok=True)
+
+
+def load(path: Path, k: str, backend: str) -> tuple[Spec, Game] | None:
+    """The entry at ``path`` as (spec, game) in a fresh manager, or None."""
+    try:
+        data = path.read_bytes()
+        entry = _Unpickler(io.BytesIO(data)).load()
+        if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
+            return None
+        out = _rebuild(entry, backend)
+        os.utime(path)
+        return out
+    except Exception:  # any unreadable entry is a miss; the spec is compiled instead
+        return None
+
+
+def _rebuild(entry: dict, backend: str) -> tuple[Spec, Game]:
+    bdd = new_manager(backend)
+    set_reordering(bdd, False)
+    bdd.declare(*entry["order"])
+    env_vars: list[VarBits] = entry["env_vars"]
+    sys_vars: list[VarBits] = entry["sys_vars"]
+    if backend_name(bdd) == "cudd":
+        # As compile_spec does: a bit and its primed copy move together.
+        for v in env_vars + sys_vars:
+            for b in v.bits:
+                bdd.group({b: 2})
+    true = bdd.true
+    nodes = [true, true]  # index 0 unused; 1 is the constant
+    find_or_add = bdd.find_or_add
+    for var, lo, hi in entry["nodes"]:
+        low = nodes[lo] if lo > 0 else ~nodes[-lo]
+        high = nodes[hi] if hi > 0 else ~nodes[-hi]
+        nodes.append(find_or_add(var, low, high))
+
+    def fn(r: int) -> Any:
+        return nodes[r] if r > 0 else ~nodes[-r]
+
+    roots = entry["roots"]
+    spec: Spec = entry["spec"]
+    game = Game(
+        bdd=bdd,
+        spec=spec,
+        env_vars=env_vars,
+        sys_vars=sys_vars,
+        x_bits=[b for v in env_vars for b in v.bits],
+        y_bits=[b for v in sys_vars for b in v.bits],
+        xp_bits=[b for v in env_vars for b in v.pbits],
+        yp_bits=[b for v in sys_vars for b in v.pbits],
+        **{f: fn(roots[f]) for f in _ONE},
+        **{f: [fn(r) for r in roots[f]] for f in _MANY},
+    )
+    return spec, game
+
+
+def _ref(u: Any, table: list[tuple[str, int, int]], ids: dict[int, int]) -> int:
+    """Reference of ``u`` in ``table`` (adding its nodes, children first):
+    1 is the constant true, -r the complement of r.  Iterative, since a
+    BDD is as deep as there are bits."""
+    stack = [u]
+    while stack:
+        f = stack[-1]
+        r = ~f if f.negated else f
+        if r.var is None or int(r) in ids:
+            stack.pop()
+            continue
+        pending = [c for c in (r.low, r.high) if _regular_id(c) not in ids and c.var is not None]
+        if pending:
+            stack.extend(pending)
+            continue
+        stack.pop()
+        table.append((r.var, _known(r.low, ids), _known(r.high, ids)))
+        ids[int(r)] = len(table) + 1
+    return _known(u, ids)
+
+
+def _regular_id(f: Any) -> int:
+    return int(~f if f.negated else f)
+
+
+def _known(f: Any, ids: dict[int, int]) -> int:
+    r = ~f if f.negated else f
+    i = 1 if r.var is None else ids[int(r)]
+    return -i if f.negated else i
+
+
+def _sources() -> str:
+    """Digest of the front end's and the compiler's source and grammar files."""
+    global _source_digest
+    if _source_digest is None:
+        h = hashlib.sha256()
+        for package in ("gr1patch.grammar", "gr1patch.compiler"):
+            for entry in sorted(files(package).iterdir(), key=lambda p: p.name):
+                if entry.name.endswith((".py", ".lark")):
+                    h.update(entry.name.encode("utf-8") + b"\0" + entry.read_bytes())
+        _source_digest = h.hexdigest()
+    return _source_digest
+
+
+class _Unpickler(pickle.Unpickler):
+    """Only the AST, VarBits and plain builtins: an entry cannot run code."""
+
+    _BUILTINS = {"frozenset", "set", "tuple", "list", "dict", "int", "str", "bool", "slice"}
+
+    def find_class(self, module: str, name: str) -> Any:
+        if module == "builtins" and name in self._BUILTINS:
+            return super().find_class(module, name)
+        if module in ("gr1patch.grammar.ast", "gr1patch.grammar.errors") or (
+                module == "gr1patch.compiler.game" and name == "VarBits"):
+            return super().find_class(module, name)
+        raise pickle.UnpicklingError(f"{module}.{name} is not allowed in a stored game")
