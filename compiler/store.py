@@ -104,13 +104,14 @@ def load_or_compile(
     game.timings["parse"] = t1 - t0
     if directory is not None:
         t2 = time.perf_counter()
-        save(directory / f"{k}.game", k, spec, game)
-        game.timings["store"] = time.perf_counter() - t2
+        if save(directory / f"{k}.game", k, spec, game):
+            game.timings["store"] = time.perf_counter() - t2
     return spec, game, False
 
 
 def save(path: Path, k: str, spec: Spec, game: Game) -> bool:
-    """Write the entry atomically; False (and nothing written) on any OS error."""
+    """Write the entry atomically; False (and nothing written) when it cannot
+    be (an OS error, or an AST nested too deep for pickle)."""
     table: list[tuple[str, int, int]] = []
     ids: dict[int, int] = {}
     roots = {f: _ref(getattr(game, f), table, ids) for f in _ONE}
@@ -130,7 +131,7 @@ def save(path: Path, k: str, spec: Spec, game: Game) -> bool:
             os.unlink(tmp)
             raise
         _evict(path.parent)
-    except OSError:
+    except Exception:  # an OS error, or an AST too deep to pickle: just not stored
         return False
     return True
 
@@ -150,10 +151,13 @@ def load(path: Path, k: str, backend: str) -> tuple[Spec, Game] | None:
         if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
             return None
         out = _rebuild(entry, backend)
-        os.utime(path)
-        return out
     except Exception:  # any unreadable entry is a miss; the spec is compiled instead
         return None
+    try:
+        os.utime(path)  # most recently used (see _evict)
+    except OSError:
+        pass
+    return out
 
 
 def _rebuild(entry: dict, backend: str) -> tuple[Spec, Game]:

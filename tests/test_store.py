@@ -104,6 +104,14 @@ def test_turned_off_or_unwritable_it_just_compiles(where, monkeypatch, tmp_path)
     assert not hit and synthesize(game).strategy.nodes
 
 
+def test_a_formula_too_deep_to_pickle_is_compiled_not_stored(where):
+    text = "ENV: e;\nSYS: y;\nSYSTRANS: [](" + "!" * 5000 + "e | y');\nSYSGOAL: []<> y;\n"
+    for _ in range(2):
+        spec, game, hit = load_or_compile(text, "deep.spc")
+        assert not hit and synthesize(game).strategy.nodes
+    assert not list(where.glob("*.game")) and not list(where.glob(".tmp-*"))
+
+
 def test_least_recently_used_entries_go(where, monkeypatch):
     monkeypatch.setattr(store, "MAX_ENTRIES", 3)
     for k in range(5):
