@@ -92,7 +92,12 @@ def load_or_compile(
         reorder = default_reorder()
     if directory is None:
         directory = store_dir()
-    k = key(text, file, init, backend, reorder)
+    k = ""
+    if directory is not None:
+        try:
+            k = key(text, file, init, backend, reorder)
+        except OSError:  # the sources cannot be read (an unusual install): no store
+            directory = None
     if directory is not None:
         hit = load(directory / f"{k}.game", k, backend)
         if hit is not None:
