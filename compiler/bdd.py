@@ -43,12 +43,18 @@ def default_reorder() -> bool | None:
     return REORDER_CHOICES[text]
 
 
-#: CUDD's computed table starts at this many entries and grows by itself
-#: when it pays.  dd's default (2**18) costs 6-7 ms to allocate per manager,
-#: as much as compiling a paper gridworld; 2**14 takes 0.3 ms, and arbiter(8),
-#: lift(9), jit/2trolls and the 1024x1024 corpus gridworld synthesized no
-#: slower with it (2026-12-13).
+#: A new dd.cudd manager with dd's defaults takes 6-7 ms, as much as
+#: compiling a paper gridworld, and every command and store hit makes one.
+#: Two allocations cost that: the computed table's initial 2**18 entries
+#: (it grows by itself when that pays; 2**14 to start: arbiter(8), lift(9),
+#: jit/2trolls and the 1024x1024 corpus gridworld synthesized no slower,
+#: 2026-12-13), and CUDD's out-of-memory reserve, 1/64 of the memory
+#: estimate, touched page by page.  The estimate's only other use is the
+#: unique table's fast-growth limit, which is set back to what dd's default
+#: estimate (1 GiB) gives.  Together: 0.5 ms.
 CUDD_INITIAL_CACHE = 2**14
+CUDD_MEMORY_ESTIMATE = 2**26
+CUDD_LOOSE_UP_TO = (2**30 // 32) // 5  # CUDD: estimate / sizeof(DdNode) / DD_MAX_LOOSE_FRACTION
 
 
 def new_manager(backend: str | None = None) -> Any:
@@ -57,7 +63,9 @@ def new_manager(backend: str | None = None) -> Any:
     if name == "cudd":
         import dd.cudd
 
-        return dd.cudd.BDD(initial_cache_size=CUDD_INITIAL_CACHE)
+        bdd = dd.cudd.BDD(memory_estimate=CUDD_MEMORY_ESTIMATE, initial_cache_size=CUDD_INITIAL_CACHE)
+        bdd.configure(loose_up_to=CUDD_LOOSE_UP_TO)
+        return bdd
     if name == "autoref":
         import dd.autoref
 

@@ -44,6 +44,15 @@ SYSGOAL: []<>y=0 & []<>y=4;
 """
 
 
+
+def test_a_cudd_manager_is_configured_as_dds_default():
+    # new_manager starts smaller tables (startup time) but must leave CUDD's
+    # limits where dd's defaults put them.
+    dd_cudd = pytest.importorskip("dd.cudd")
+    from gr1patch.compiler import new_manager
+
+    assert new_manager("cudd").configure() == dd_cudd.BDD().configure()
+
 def test_integer_encoding_excludes_values_above_the_domain(backend):
     _, game = solve("SYS: y [0,4];", backend)
     assert len(game.sys_vars[0].bits) == 3
