@@ -65,7 +65,12 @@ def store_dir() -> Path | None:
     if explicit:
         return Path(explicit)
     xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "gr1patch"
+    if xdg:
+        return Path(xdg) / "gr1patch"
+    try:
+        return Path.home() / ".cache" / "gr1patch"
+    except RuntimeError:  # no home directory: no store
+        return None
 
 
 def key(text: str, file: str, init: InitMode, backend: str, reorder: bool | None) -> str:
