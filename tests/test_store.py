@@ -142,3 +142,15 @@ def test_patch_after_synth_reads_the_store(where, tmp_path):
         assert ("compiled game read from the store" in r.stderr) == (not env)
         outs.append(r.stdout)
     assert outs[0] == outs[1]
+
+
+def test_where_the_store_lives(monkeypatch, tmp_path):
+    monkeypatch.delenv("GR1PATCH_CACHE", raising=False)
+    monkeypatch.delenv("GR1PATCH_CACHE_DIR", raising=False)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert store.store_dir() == tmp_path / "xdg" / "gr1patch"
+    monkeypatch.setenv("GR1PATCH_CACHE_DIR", str(tmp_path / "mine"))
+    assert store.store_dir() == tmp_path / "mine"
+    for off in ("off", "OFF", "0", "no", "false"):
+        monkeypatch.setenv("GR1PATCH_CACHE", off)
+        assert store.store_dir() is None
