@@ -26,7 +26,8 @@ Blocks are drawn, by default, only among cells whose blocking leaves the
 changed spec realizable (``blocks="realizable"``), so every trial is a
 meaningful patch; gr1c's failure counts in the paper include unrealizable
 changes.  With ``blocks="any"`` the first visited cell is blocked whatever
-it does, and unrealizable changes are failures.  Failures (no world, no
+it does, and unrealizable changes are failures; the patch is run on them
+too and must refuse them (the failure says whether it did).  Failures (no world, no
 blockable cell, no patch, a result that does not verify, any exception) are
 counted and listed with their seed, never dropped.
 """
@@ -57,6 +58,7 @@ BLOCK_MODES = ("realizable", "any")
 #: Seed offset between redraws of a trial's world (far above any trial count).
 REDRAW_STRIDE = 1_000_003
 MAX_REDRAWS = 20
+UNREALIZABLE = "the changed spec is unrealizable"
 
 
 @dataclass(frozen=True)
@@ -212,6 +214,17 @@ def _stored_patch(text: str, edc: str, strategy, directory) -> dict:
     return {"total": time.perf_counter() - t0, "result": result}
 
 
+def _refused(text: str, edc: str, strategy) -> str:
+    """The failure of a trial whose changed spec is unrealizable: the patch
+    must refuse it too (anything else is a bug, and says so)."""
+    spec, game = compile_text(text, "<nominal>")
+    try:
+        patch(game, strategy, parse_edc(edc, spec, "<block.edc>"), check=False)
+    except PatchError as e:
+        return f"{UNREALIZABLE}; the patch refused it too ({e})"
+    return f"{UNREALIZABLE}, but the patch returned a strategy"
+
+
 def _timed(fn: Callable[[], object]) -> dict:
     t0 = time.perf_counter()
     out = fn()
@@ -253,7 +266,11 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         t.block_row, t.block_col = b.cell
 
         stage = "global resynthesis"
-        g = _median_runs(lambda: _cold_global(b.changed_spec_text), repeat)
+        try:
+            g = _median_runs(lambda: _cold_global(b.changed_spec_text), repeat)
+        except Unrealizable:
+            t.failure = _refused(text, b.edc_text, nominal)
+            return t
         t.global_cold, t.global_parse, t.global_compile, t.global_synth = (
             g["total"], g["parse"], g["compile"], g["synth"])
         global_strategy = g["result"]
@@ -293,7 +310,7 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
             problems.append("the patched strategy does not verify against the changed spec")
         t.failure = "; ".join(problems)
     except Unrealizable:
-        t.failure = f"{stage}: the changed spec is unrealizable"
+        t.failure = f"{stage}: {UNREALIZABLE}"
     except PatchError as e:
         t.failure = f"no patch: {e}"
     except Exception as e:  # a failed trial is data, not a crash
@@ -459,7 +476,11 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
     out.append(f"Times: time.perf_counter, in-process, median of {repeat} run(s) per trial; "
                "both results verified against the changed spec (not timed).")
     failed = [t for t in results if not t.ok]
-    out.append(f"Failures: {len(failed)} of {len(results)} trials" + (":" if failed else "."))
+    refused = sum(1 for t in failed if t.failure.startswith(f"{UNREALIZABLE}; the patch refused it too"))
+    out.append(f"Failures: {len(failed)} of {len(results)} trials"
+               + (f" ({refused} with an unrealizable changed spec, which the patch refused too;"
+                  f" {len(failed) - refused} other)" if failed else "")
+               + (":" if failed else "."))
     for t in failed:
         out.append(f"  {t.config} trial {t.trial} (seed {t.seed}): {t.failure}")
     return "\n".join(out) + "\n"

@@ -49,10 +49,21 @@ def test_failures_are_listed_not_dropped():
                   patch_warm=0.1, ratio_cold=0.5, ratio_warm=0.1, grow_steps=1)
     bad = t1.Trial("4x20:0.3", 4, 20, 0.3, 1, 1, failure="no patch: lost")
     report = t1.format_report([ok, bad])
-    assert "Failures: 1 of 2 trials:" in report
+    assert ("Failures: 1 of 2 trials (0 with an unrealizable changed spec, which the patch refused too;"
+            " 1 other):") in report
     assert "trial 1 (seed 1): no patch: lost" in report
     s = t1.summarize([ok, bad])[0]
     assert (s.trials, s.ok, s.failures, s.grew) == (2, 1, 1, 1)
+
+
+def test_an_unrealizable_block_is_refused_by_the_patch_too():
+    # blocks="any" (the paper's way): seed 0 at 4x20:0.5 blocks a cell the
+    # robot cannot do without; the trial fails, and says the patch agreed.
+    t = t1.run_trial(t1.parse_config("4x20:0.5"), 0, 0, blocks="any")
+    assert t.failure.startswith("the changed spec is unrealizable; the patch refused it too (")
+    assert "the changed game is unrealizable" in t.failure
+    report = t1.format_report([t], blocks="any")
+    assert "1 with an unrealizable changed spec, which the patch refused too; 0 other" in report
 
 
 def test_parse_configs():
