@@ -214,6 +214,10 @@ def _stored_patch(text: str, edc: str, strategy, directory) -> dict:
     return {"total": time.perf_counter() - t0, "result": result}
 
 
+def _was_refused(t: Trial) -> bool:
+    return t.failure.startswith(f"{UNREALIZABLE}; the patch refused it too")
+
+
 def _refused(text: str, edc: str, strategy) -> str:
     """The failure of a trial whose changed spec is unrealizable: the patch
     must refuse it too (anything else is a bug, and says so)."""
@@ -351,6 +355,7 @@ class Summary:
     mean_phases: dict[str, float] = field(default_factory=dict)
     grew: int = 0
     failures: int = 0
+    refused: int = 0  # failures whose changed spec is unrealizable, refused by the patch too
     redraws: int = 0
 
 
@@ -389,6 +394,7 @@ def summarize(results: list[Trial]) -> list[Summary]:
                                    "global_parse", "global_compile", "global_synth")},
             grew=sum(1 for t in ok if t.grow_steps),
             failures=len(ts) - len(ok),
+            refused=sum(1 for t in ts if _was_refused(t)),
             redraws=sum(t.redraws for t in ts),
         ))
     return out
@@ -422,9 +428,9 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         "",
     ]
     out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols + ["grew N", "failures", "redrawn"],
+        ["config", "density", "N", "ok"] + ratio_cols + ["grew N", "failures", "unrealizable", "redrawn"],
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cold]
-         + [str(s.grew), str(s.failures), str(s.redraws)] for s in sums],
+         + [str(s.grew), str(s.failures), str(s.refused), str(s.redraws)] for s in sums],
     )
     out += ["", "Warm ratio (compiled games in memory: patch alone / synthesize alone)", ""]
     out += _fmt_table(
@@ -469,14 +475,15 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         out.append("Blocks: only cells whose blocking keeps the changed spec realizable are drawn "
                    "(gr1c's failure counts in the paper include unrealizable changes).")
     else:
-        out.append("Blocks: any visited cell (unrealizable changes count as failures, as in the paper).")
+        out.append("Blocks: any visited cell (unrealizable changes count as failures, as in the paper; "
+                   "column 'unrealizable': those failures, each refused by the patch too).")
     redrawn = sum(t.redraws for t in results)
     out.append(f"Redrawn worlds: {redrawn} (the strategy visited no blockable cell; the trial's world was "
                f"drawn again with seed + a*{REDRAW_STRIDE}; column 'redrawn', CSV 'world_seed').")
     out.append(f"Times: time.perf_counter, in-process, median of {repeat} run(s) per trial; "
                "both results verified against the changed spec (not timed).")
     failed = [t for t in results if not t.ok]
-    refused = sum(1 for t in failed if t.failure.startswith(f"{UNREALIZABLE}; the patch refused it too"))
+    refused = sum(1 for t in failed if _was_refused(t))
     out.append(f"Failures: {len(failed)} of {len(results)} trials"
                + (f" ({refused} with an unrealizable changed spec, which the patch refused too;"
                   f" {len(failed) - refused} other)" if failed else "")

@@ -64,6 +64,7 @@ def test_an_unrealizable_block_is_refused_by_the_patch_too():
     assert "the changed game is unrealizable" in t.failure
     report = t1.format_report([t], blocks="any")
     assert "1 with an unrealizable changed spec, which the patch refused too; 0 other" in report
+    assert (t1.summarize([t])[0].failures, t1.summarize([t])[0].refused) == (1, 1)
 
 
 def test_parse_configs():
