@@ -99,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
     corpus = None if str(args.corpus) == "none" or not args.corpus.is_dir() else args.corpus
     pool = games(init, corpus)
     names = sorted(pool)
+    if not names:
+        ap.error(f"no spec is realizable and valid under {init.name}")
     rng = random.Random(args.seed)
     counts: Counter = Counter()
     t0 = time.perf_counter()
