@@ -42,13 +42,14 @@ from importlib.resources import files
 from pathlib import Path
 from typing import Any
 
-from gr1patch.grammar import parse_spec
+from gr1patch.grammar import ast, parse_spec
 from gr1patch.grammar.ast import InitMode, Spec
 
 from .bdd import backend_name, default_backend, default_reorder, new_manager, set_reordering
 from .game import Game, VarBits, compile_spec
 
-FORMAT = 1
+FORMAT = 2
+MAGIC = b"gr1patch-store 2 "
 #: Entries kept; the least recently used go first.
 MAX_ENTRIES = 32
 #: Fields of ``Game`` that hold one BDD, and those that hold a list of BDDs.
@@ -75,9 +76,11 @@ def store_dir() -> Path | None:
 
 def key(text: str, file: str, init: InitMode, backend: str, reorder: bool | None) -> str:
     h = hashlib.sha256()
+    # surrogatepass: a file name or stdin text read under a non-UTF-8 locale
+    # may hold lone surrogates.
     for part in (str(FORMAT), _sources(), file, init.value, backend, repr(reorder)):
-        h.update(part.encode("utf-8") + b"\0")
-    h.update(text.encode("utf-8"))
+        h.update(part.encode("utf-8", "surrogatepass") + b"\0")
+    h.update(text.encode("utf-8", "surrogatepass"))
     return h.hexdigest()
 
 
@@ -101,7 +104,7 @@ def load_or_compile(
     if directory is not None:
         try:
             k = key(text, file, init, backend, reorder)
-        except OSError:  # the sources cannot be read (an unusual install): no store
+        except Exception:  # the sources cannot be read (an unusual install): no store
             directory = None
     if directory is not None:
         hit = load(directory / f"{k}.game", k, backend)
@@ -131,11 +134,12 @@ def save(path: Path, k: str, spec: Spec, game: Game) -> bool:
     entry = {"format": FORMAT, "key": k, "spec": spec, "order": order, "nodes": table, "roots": roots,
              "env_vars": game.env_vars, "sys_vars": game.sys_vars}
     try:
+        payload = pickle.dumps(entry, protocol=pickle.HIGHEST_PROTOCOL)
         path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".game")
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".part")
         try:
             with os.fdopen(fd, "wb") as f:
-                pickle.dump(entry, f, protocol=pickle.HIGHEST_PROTOCOL)
+                f.write(_header(k, payload) + payload)
             os.replace(tmp, path)
         except BaseException:
             os.unlink(tmp)
@@ -146,10 +150,26 @@ def save(path: Path, k: str, spec: Spec, game: Game) -> bool:
     return True
 
 
+def _header(k: str, payload: bytes) -> bytes:
+    return MAGIC + k.encode("ascii") + b" " + hashlib.sha256(payload).hexdigest().encode("ascii") + b"\n"
+
+
 def _evict(directory: Path) -> None:
-    """Keep the ``MAX_ENTRIES`` most recently used entries (a hit touches its entry)."""
-    entries = sorted(directory.glob("*.game"), key=lambda p: p.stat().st_mtime, reverse=True)
-    for old in entries[MAX_ENTRIES:]:
+    """Keep the ``MAX_ENTRIES`` most recently used entries (a hit touches
+    its entry), and drop temp files a killed process left an hour ago."""
+    now = time.time()
+    dated = []
+    for p in directory.iterdir():
+        try:
+            mtime = p.stat().st_mtime
+        except OSError:  # renamed or removed by another process meanwhile
+            continue
+        if p.name.endswith(".game"):
+            dated.append((mtime, p))
+        elif p.name.startswith(".tmp-") and p.name.endswith(".part") and mtime < now - 3600:
+            p.unlink(missing_ok=True)
+    dated.sort(reverse=True)
+    for _, old in dated[MAX_ENTRIES:]:
         old.unlink(missing_ok=True)
 
 
@@ -157,7 +177,11 @@ def load(path: Path, k: str, backend: str) -> tuple[Spec, Game] | None:
     """The entry at ``path`` as (spec, game) in a fresh manager, or None."""
     try:
         data = path.read_bytes()
-        entry = _Unpickler(io.BytesIO(data)).load()
+        end = data.find(b"\n")
+        payload = data[end + 1:]
+        if end < 0 or data[:end + 1] != _header(k, payload):
+            return None  # not ours, another key, truncated or altered
+        entry = _Unpickler(io.BytesIO(payload)).load()
         if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
             return None
         out = _rebuild(entry, backend)
@@ -171,25 +195,42 @@ def load(path: Path, k: str, backend: str) -> tuple[Spec, Game] | None:
 
 
 def _rebuild(entry: dict, backend: str) -> tuple[Spec, Game]:
-    bdd = new_manager(backend)
-    set_reordering(bdd, False)
-    bdd.declare(*entry["order"])
+    """The game of an entry; ValueError if it is not one ``save`` can have
+    written (CUDD would crash on an ill-formed node table, not complain)."""
+    order: list[str] = entry["order"]
     env_vars: list[VarBits] = entry["env_vars"]
     sys_vars: list[VarBits] = entry["sys_vars"]
+    if sorted(order) != sorted(b for v in env_vars + sys_vars for b in v.bits + v.pbits):
+        raise ValueError("the variable order does not match the variables")
+    bdd = new_manager(backend)
+    set_reordering(bdd, False)
+    bdd.declare(*order)
     if backend_name(bdd) == "cudd":
         # As compile_spec does: a bit and its primed copy move together.
+        # They are adjacent, but sifting may have put the primed one first.
+        level = bdd.level_of_var
         for v in env_vars + sys_vars:
-            for b in v.bits:
-                bdd.group({b: 2})
+            for b, bp in zip(v.bits, v.pbits):
+                bdd.group({b if level(b) < level(bp) else bp: 2})
     true = bdd.true
     nodes = [true, true]  # index 0 unused; 1 is the constant
+    level_of = {v: i for i, v in enumerate(order)}
+    levels = [len(order), len(order)]  # the constant lies below every variable
     find_or_add = bdd.find_or_add
     for var, lo, hi in entry["nodes"]:
+        # Children first, then-edges regular (CUDD's canonical form), and
+        # every child below its parent: what _ref writes.
+        n = len(nodes)
+        level = level_of[var]
+        if not (0 < abs(lo) < n and 0 < hi < n and lo != hi and level < levels[abs(lo)] and level < levels[hi]):
+            raise ValueError("ill-formed node table")
         low = nodes[lo] if lo > 0 else ~nodes[-lo]
-        high = nodes[hi] if hi > 0 else ~nodes[-hi]
-        nodes.append(find_or_add(var, low, high))
+        nodes.append(find_or_add(var, low, nodes[hi]))
+        levels.append(level)
 
     def fn(r: int) -> Any:
+        if not 0 < abs(r) < len(nodes):
+            raise ValueError("a root outside the node table")
         return nodes[r] if r > 0 else ~nodes[-r]
 
     roots = entry["roots"]
@@ -253,15 +294,23 @@ def _sources() -> str:
     return _source_digest
 
 
-class _Unpickler(pickle.Unpickler):
-    """Only the AST, VarBits and plain builtins: an entry cannot run code."""
+def _classes(module: Any) -> set[str]:
+    return {n for n, c in vars(module).items() if isinstance(c, type) and c.__module__ == module.__name__}
 
-    _BUILTINS = {"frozenset", "set", "tuple", "list", "dict", "int", "str", "bool", "slice"}
+
+class _Unpickler(pickle.Unpickler):
+    """Only the AST's own classes, diagnostics, VarBits and plain
+    builtins, by their plain names: an entry cannot run code (a dotted name
+    would reach through a module's globals, e.g. to ``eval``)."""
+
+    _ALLOWED = {
+        "builtins": {"frozenset", "set", "tuple", "list", "dict", "int", "str", "bool"},
+        "gr1patch.grammar.ast": _classes(ast),
+        "gr1patch.grammar.errors": {"Diagnostic"},  # the spec's warnings
+        "gr1patch.compiler.game": {"VarBits"},
+    }
 
     def find_class(self, module: str, name: str) -> Any:
-        if module == "builtins" and name in self._BUILTINS:
-            return super().find_class(module, name)
-        if module in ("gr1patch.grammar.ast", "gr1patch.grammar.errors") or (
-                module == "gr1patch.compiler.game" and name == "VarBits"):
+        if name in self._ALLOWED.get(module, ()):
             return super().find_class(module, name)
         raise pickle.UnpicklingError(f"{module}.{name} is not allowed in a stored game")

@@ -80,17 +80,39 @@ def test_warnings_come_back_with_a_hit(where):
 def test_a_corrupt_or_foreign_entry_is_a_miss(where):
     load_or_compile(SPEC, "s.spc")
     (entry,) = where.glob("*.game")
-    entry.write_bytes(entry.read_bytes()[:100])
+    good = entry.read_bytes()
+    entry.write_bytes(good[:100])
     assert not load_or_compile(SPEC, "s.spc")[2]
     assert load_or_compile(SPEC, "s.spc")[2]  # rewritten whole on the miss
+    flipped = bytearray(good)
+    flipped[len(good) // 2] ^= 1  # still unpickles, perhaps: the digest says no
+    entry.write_bytes(bytes(flipped))
+    assert not load_or_compile(SPEC, "s.spc")[2]
+
+
+def _planted(where, entry: Path, payload: bytes) -> None:
+    # A payload with a valid header: only the unpickler stands in its way.
+    entry.write_bytes(store._header(entry.stem, payload) + payload)
+
+
+def test_an_entry_cannot_run_code(where):
+    load_or_compile(SPEC, "s.spc")
+    (entry,) = where.glob("*.game")
+    mark = where / "pwned"
 
     class Evil:
         def __reduce__(self):
-            return (os.system, ("touch " + str(where / "pwned"),))
+            return (os.system, ("touch " + str(mark),))
 
-    entry.write_bytes(pickle.dumps({"format": store.FORMAT, "key": entry.stem, "spec": Evil()}))
+    _planted(where, entry, pickle.dumps({"format": store.FORMAT, "key": entry.stem, "spec": Evil()}))
     assert not load_or_compile(SPEC, "s.spc")[2]
-    assert not (where / "pwned").exists()
+    # A dotted name reaches through an allowed module's globals to eval.
+    code = f"__import__('os').system('touch {mark}')".encode()
+    payload = (b"\x80\x04\x8c\x14gr1patch.grammar.ast\x8c\x10__builtins__.get\x93"
+               b"\x8c\x04eval\x85R\x8c" + bytes([len(code)]) + code + b"\x85R.")
+    _planted(where, entry, payload)
+    assert not load_or_compile(SPEC, "s.spc")[2]
+    assert not mark.exists()
 
 
 def test_turned_off_or_unwritable_it_just_compiles(where, monkeypatch, tmp_path):
@@ -110,6 +132,14 @@ def test_a_formula_too_deep_to_pickle_is_compiled_not_stored(where):
         spec, game, hit = load_or_compile(text, "deep.spc")
         assert not hit and synthesize(game).strategy.nodes
     assert not list(where.glob("*.game")) and not list(where.glob(".tmp-*"))
+
+
+def test_names_and_texts_with_lone_surrogates(where):
+    # What a non-UTF-8 locale makes of odd bytes in a file name or on stdin.
+    name = "s\udcff.spc"
+    spec, game, hit = load_or_compile(SPEC + "# \udcfe\n", name)
+    assert not hit and spec.file == name
+    assert load_or_compile(SPEC + "# \udcfe\n", name)[2]
 
 
 def test_least_recently_used_entries_go(where, monkeypatch):
