@@ -20,10 +20,14 @@ negative references) with the roots of every ``Game`` field.  Rebuilding
 with ``find_or_add`` is one unique-table lookup per node: about 1 ms for
 a paper gridworld, against 60 ms to parse and compile it.
 
-**Safety.**  Entries are written to a temp file and renamed; a missing,
-truncated, corrupt or foreign entry is a miss (never an error), and so is
-an unwritable directory.  Unpickling is restricted to the AST and
-builtins, so an entry cannot run code.
+**Safety.**  Entries are written to a temp file and renamed.  A first
+line holds the key and a SHA-256 of the pickled payload, both checked
+before anything is unpickled, so a truncated, corrupt or foreign entry is
+a miss (never an error), as is an unwritable directory.  Unpickling takes
+only the AST's classes, ``VarBits`` and plain builtins, by plain names,
+so an entry cannot run code; the node table is checked (children first,
+below their parent, regular then-edges) before CUDD sees it, since CUDD
+crashes on an ill-formed one rather than complaining.
 
 Location: ``$GR1PATCH_CACHE_DIR``, else ``$XDG_CACHE_HOME/gr1patch``, else
 ``~/.cache/gr1patch``; it keeps the ``MAX_ENTRIES`` most recently used
