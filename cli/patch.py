@@ -16,6 +16,7 @@ from gr1patch.solver.formats import (
     ANNOTATION_GR1C,
     WRITERS,
     annotation_convention,
+    annotation_unknown,
     check_variables,
     detect_format,
     read_strategy,
@@ -179,8 +180,9 @@ def _definition1_strategy(game, strategy, name: str, spec_file: str, init: InitM
     message) when the strategy is not winning.
     """
     convention = annotation_convention(strategy)
+    unknown = annotation_unknown(strategy)
     full = None
-    if convention != ANNOTATION_GR1C:
+    if convention != ANNOTATION_GR1C and not unknown:
         if no_verify:
             return strategy
         full = verify(game, strategy, init=init)
@@ -201,7 +203,8 @@ def _definition1_strategy(game, strategy, name: str, spec_file: str, init: InitM
     except AnnotationError as e:
         click.echo(f"{name}: error: cannot recompute a Definition 1 reach annotation: {e}", err=True)
         return None
-    why = ("it uses gr1c's annotation convention" if convention == ANNOTATION_GR1C
+    why = ("it carries no reach annotation (rgrad -1, unknown)" if unknown
+           else "it uses gr1c's annotation convention" if convention == ANNOTATION_GR1C
            else "its annotation is not a Definition 1 reach annotation")
     click.echo(f"{name}: note: {why}; recomputed the goal modes and reach annotation from the automaton "
                f"({len(strategy.nodes)} -> {len(recomputed.nodes)} nodes)", err=True)

@@ -9,7 +9,7 @@ import click
 
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_spec
-from gr1patch.solver.formats import detect_format, read_strategy
+from gr1patch.solver.formats import annotation_unknown, detect_format, read_strategy
 from gr1patch.solver.verify import mark_initial, verify as verify_strategy
 
 from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, reorder_option, init_option, read_input
@@ -60,6 +60,11 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, as_json: 
         n = mark_initial(game, strategy)
         note = (f"aut version 0 has no initial flags: {n} node(s) whose state satisfies "
                 "ENVINIT & SYSINIT taken as initial")
+    if annotation and annotation_unknown(strategy):
+        annotation = False
+        unknown = ("the strategy carries no reach annotation (rgrad -1, unknown, on every node): "
+                   "Definition 1 not checked (gr1patch convert --recompute-annotation --spec SPEC adds one)")
+        note = unknown if note is None else f"{note}; {unknown}"
     result = verify_strategy(game, strategy, init=init, annotation=annotation)
     if as_json:
         data = result.to_json(strategy)

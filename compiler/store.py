@@ -36,6 +36,7 @@ entries.  ``GR1PATCH_CACHE=off`` turns the store off.
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import io
 import os
@@ -185,10 +186,20 @@ def load(path: Path, k: str, backend: str) -> tuple[Spec, Game] | None:
         payload = data[end + 1:]
         if end < 0 or data[:end + 1] != _header(k, payload):
             return None  # not ours, another key, truncated or altered
-        entry = _Unpickler(io.BytesIO(payload)).load()
-        if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
-            return None
-        out = _rebuild(entry, backend)
+        # The collector is paused while the entry's tens of thousands of
+        # objects (none in a cycle) are made: with it on, its passes over a
+        # large heap (the bench's: 3.4 ms instead of 1.4 ms) cost more than
+        # unpickling them.
+        collecting = gc.isenabled()
+        gc.disable()
+        try:
+            entry = _Unpickler(io.BytesIO(payload)).load()
+            if not isinstance(entry, dict) or entry.get("format") != FORMAT or entry.get("key") != k:
+                return None
+            out = _rebuild(entry, backend)
+        finally:
+            if collecting:
+                gc.enable()
     except Exception:  # any unreadable entry is a miss; the spec is compiled instead
         return None
     try:

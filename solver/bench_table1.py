@@ -147,6 +147,10 @@ class Trial:
     pre_global: Optional[int] = None
     pre_patch: Optional[int] = None
     nodes_added: Optional[int] = None
+    # A floor of the warm ratio that no patch building its new nodes at the
+    # synthesis's own cost per node can go under: the share of the warm
+    # synthesis spent building the automaton times nodes_added / nodes_global.
+    node_floor: Optional[float] = None
     failure: str = ""
 
     @property
@@ -301,6 +305,9 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         t.pre_global = gw["result"].stats.pre_calls
         t.pre_patch = pw["result"][2].pre_calls
         t.nodes_added = pw["result"][2].nodes_added
+        timings = gw["result"].timings
+        t.node_floor = (timings["automaton"] / sum(timings.values())
+                        * t.nodes_added / len(gw["result"].strategy.nodes))
         t.ratio_cold = t.patch_cold / t.global_cold
         t.ratio_cached = t.patch_cached / t.global_cold
         t.ratio_stored = t.patch_stored / t.global_cold
@@ -351,6 +358,7 @@ class Summary:
     cached: tuple[float, float, float, float]
     stored: tuple[float, float, float, float] = (math.nan,) * 4
     work: tuple[float, float, float, float] = (math.nan,) * 4  # Pre calls patch / synthesize
+    floor: tuple[float, float, float, float] = (math.nan,) * 4  # Trial.node_floor
     mean_times: dict[str, float] = field(default_factory=dict)
     mean_phases: dict[str, float] = field(default_factory=dict)
     grew: int = 0
@@ -385,6 +393,7 @@ def summarize(results: list[Trial]) -> list[Summary]:
             cached=_stats([t.ratio_cached for t in ok]),
             stored=_stats([t.ratio_stored for t in ok]),
             work=_stats([t.pre_patch / t.pre_global for t in ok if t.pre_patch is not None and t.pre_global]),
+            floor=_stats([t.node_floor for t in ok]),
             mean_times={k: _mean(getattr(t, k) for t in ok)
                         for k in ("global_cold", "patch_cold", "patch_cached", "patch_stored", "global_warm",
                                   "patch_warm",
@@ -444,6 +453,13 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.work]
          + [_n(s.mean_times[k]) for k in ("pre_global", "pre_patch", "nodes_global", "nodes_added")]
          for s in sums],
+    )
+    out += ["", "Node floor of the warm ratio: (automaton-building share of the warm synthesis) x (nodes the"
+            " patch adds / nodes of the synthesized automaton): the ratio of a patch whose local fixpoint"
+            " were free and whose new nodes cost what the synthesis's nodes cost", ""]
+    out += _fmt_table(
+        ["config", "density", "N", "ok"] + ratio_cols,
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.floor] for s in sums],
     )
     out += ["", "Cold ratio with the nominal compile reused (compile_text cache hit: parse_edc + patch"
             " / global cold)", ""]

@@ -149,6 +149,13 @@ def annotation_convention(strategy: Strategy) -> str | None:
     return ANNOTATION_GR1C if value == ANNOTATION_GR1C else ANNOTATION_OURS
 
 
+def annotation_unknown(strategy: Strategy) -> bool:
+    """True when no node carries a reach annotation: ``rgrad`` -1 ("unknown",
+    FORMATS.md section 4) everywhere, as gr1py writes aut (its JSON has no
+    ``rgrad``, read as -1)."""
+    return bool(strategy.nodes) and all(n.rgrad == -1 for n in strategy.nodes)
+
+
 # ------------------------------------------------------------------ writers
 
 
@@ -452,7 +459,8 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         base = f"nodes.{json.dumps(nid)}"
         if not isinstance(raw, dict):
             err(f"{base}: expected a node object, found {_show(raw)}", nid)
-        for key in ("state", "mode", "rgrad", "initial", "trans"):
+        # gr1py (gr1c's Python sibling) writes no "rgrad": unknown, as aut's -1.
+        for key in ("state", "mode", "initial", "trans"):
             if key not in raw:
                 err(f'{base}: missing key "{key}" '
                     '(a node has "state", "mode", "rgrad", "initial", "trans")', nid)
@@ -466,7 +474,7 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
             _check_value(v, d, f"{base}.state[{k}] ({name})", lambda m: err(m, nid))
             for k, (v, (name, d)) in enumerate(zip(state, variables))
         )
-        mode, rgrad, initial = raw["mode"], raw["rgrad"], raw["initial"]
+        mode, rgrad, initial = raw["mode"], raw.get("rgrad", -1), raw["initial"]
         if not _is_int(mode) or mode < -1:
             err(f"{base}.mode: expected a non-negative integer (goal index) or -1, found {_show(mode)}", nid)
         if not _is_int(rgrad) or rgrad < -1:

@@ -24,7 +24,7 @@ def test_table1_end_to_end_with_csv(tmp_path):
     for col in ("config", "density", "N", "min", "mean", "max", "std dev", "grew N", "failures"):
         assert col in text
     assert "Table I" in text and "Warm ratio" in text and "Mean absolute times" in text
-    assert "Where the cold time goes" in text
+    assert "Where the cold time goes" in text and "Node floor of the warm ratio" in text
     assert "4x20:0.3" in text
     assert "Failures:" in text
     rows = list(csv.DictReader(out.open(encoding="utf-8")))
@@ -35,6 +35,7 @@ def test_table1_end_to_end_with_csv(tmp_path):
         if not r["failure"]:
             for k in ("global_cold", "patch_cold", "global_warm", "patch_warm", "ratio_cold"):
                 assert float(r[k]) > 0
+            assert 0 <= float(r["node_floor"]) <= float(r["nodes_added"]) / float(r["nodes_global"])
 
 
 def test_trials_are_deterministic_apart_from_times():

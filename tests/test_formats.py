@@ -17,6 +17,7 @@ from gr1patch.solver.formats import (
     ANNOTATION_OURS,
     WRITERS,
     annotation_convention,
+    annotation_unknown,
     check_variables,
     read_strategy,
     read_strategy_file,
@@ -320,9 +321,20 @@ def test_json_mode_rgrad_initial_types():
 
 
 def test_json_missing_keys():
-    raises(delete_key(("nodes", "1"), "rgrad"), 'nodes."1": missing key "rgrad"')
+    raises(delete_key(("nodes", "1"), "mode"), 'nodes."1": missing key "mode"')
+    raises(delete_key(("nodes", "1"), "trans"), 'nodes."1": missing key "trans"')
     raises(delete_key((), "SYS"), 'missing key "SYS"')
     raises(delete_key((), "nodes"), 'missing key "nodes"')
+
+
+def test_json_without_rgrad_reads_unknown():
+    # gr1py, gr1c's Python sibling, writes JSON nodes without "rgrad".
+    s = read_strategy(delete_key(("nodes", "1"), "rgrad"), "g.json")
+    assert s.nodes[1].rgrad == -1 and not annotation_unknown(s)
+    data = json.loads(good_json())
+    for node in data["nodes"].values():
+        del node["rgrad"]
+    assert annotation_unknown(read_strategy(json.dumps(data), "g.json"))
 
 
 def test_json_duplicate_node_id():

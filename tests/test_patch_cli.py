@@ -321,6 +321,19 @@ def test_gr1c_aut_strategy_is_patched(tmp_path):
     assert not [n for n in result.nodes for w in n.trans if (n.state, result.nodes[w].state) == ((2,), (3,))]
 
 
+def test_strategy_without_annotation_is_patched(tmp_path):
+    # rgrad -1 everywhere (gr1py's aut): the annotation is recomputed.
+    e = write(tmp_path, "c.edc", COUNTER_EDC)
+    out = tmp_path / "p.json"
+    r = run(["patch", STRATEGIES / "counter.spc", "-a", STRATEGIES / "counter_unknown.aut", "-e", e, "-o", out])
+    assert r.exit_code == 0, r.output
+    assert "no reach annotation" in r.output
+    spec, _, changed = counter_changed()
+    result = read_strategy(out.read_text(), str(out), spec)
+    v = verify(changed, result)
+    assert v.ok, v.report(result)
+
+
 def test_gr1c_aut_strategy_that_is_not_winning(tmp_path):
     e = write(tmp_path, "c.edc", COUNTER_EDC)
     out = tmp_path / "p.json"

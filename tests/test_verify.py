@@ -449,6 +449,17 @@ def test_gr1c_strategies_no_annotation(spec, aut, expected):
     assert r.exit_code == (1 if expected else 0)
 
 
+def test_strategy_without_annotation_is_checked_without_it(tmp_path):
+    r = run("verify", str(HERE / "counter.spc"), str(HERE / "counter_unknown.aut"))
+    assert r.exit_code == 0, r.output
+    assert "no reach annotation" in r.output and "annotation (Definition 1)" not in r.output
+    # Unknown is no licence for a losing strategy: the objective is still checked.
+    stuck = tmp_path / "stuck.aut"
+    stuck.write_text("1\n0 4 1 0 -1 1\n1 3 0 0 -1 0\n")
+    r = run("verify", str(HERE / "counter.spc"), str(stuck))
+    assert r.exit_code == 1 and "objective" in r.output
+
+
 def test_gr1c_annotation_is_not_definition_1():
     r = run("verify", str(HERE / "counter.spc"), str(HERE / "counter_gr1c.aut"))
     assert r.exit_code == 1 and "annotation-mode" in r.output
