@@ -26,6 +26,12 @@ where gr1c's patch tool fails on most trials):
   eq. (6); they are repaired too: each env move gets a legal sys move into
   a kept node of the next mode or into that mode's local winning set
   (solving a local problem for that mode if it had none).
+- Under the default init the initial sys values are the system's choice:
+  an initial node whose state a change made losing is given up (blamed
+  like a lost entry, :func:`_propagate`) when SYSINIT allows another state
+  with its env values, and another initial state is picked
+  (:func:`_initial_choices`): a kept node's, else a state of a local
+  winning set.  Found by patching random small specs.
 - A local problem lost inside N, an entry outside the local winning set,
   or an affected node (repaired goal nodes included) outside N grows N by
   one step (:func:`_grow`: the post-image in phi', the states of the
@@ -137,6 +143,7 @@ class PatchReport:
     unchanged: bool = False
     new_goal_nodes: bool = False  # local strategies allowed to end in new goal nodes
     replan_rounds: int = 0  # rounds that re-planned or removed kept goal nodes (_propagate)
+    initial_rechosen: int = 0  # initial nodes given up for another initial state (_initial_choices)
     timings: dict[str, float] = field(default_factory=dict)
     # () -> (env, sys) conjuncts kept on N; counted only when read.
     _conjuncts: Any = field(default=None, repr=False, compare=False)
@@ -178,6 +185,7 @@ class PatchReport:
             "pre_calls": self.pre_calls,
             "new_goal_nodes": self.new_goal_nodes,
             "replan_rounds": self.replan_rounds,
+            "initial_rechosen": self.initial_rechosen,
             "unchanged": self.unchanged,
             "timings": self.timings,
         }
@@ -190,7 +198,8 @@ class PatchReport:
             f"N: {self.n_states_initial} states given, {self.n_states_final} used "
             f"({self.grow_steps} growth steps"
             + ("; local strategies may end in new goal nodes" if self.new_goal_nodes else "")
-            + (f"; {self.replan_rounds} round(s) re-planning kept goal nodes" if self.replan_rounds else "") + ")",
+            + (f"; {self.replan_rounds} round(s) re-planning kept goal nodes" if self.replan_rounds else "")
+            + (f"; {self.initial_rechosen} initial node(s) re-chosen" if self.initial_rechosen else "") + ")",
             f"TRANS conjuncts kept on N: env {self.conjuncts_kept[0]}/{self.conjuncts_total[0]}, "
             f"sys {self.conjuncts_kept[1]}/{self.conjuncts_total[1]}",
         ]
@@ -404,6 +413,47 @@ class _Index:
         return out
 
 
+def one_node_per_key(strategy: Strategy) -> Strategy:
+    """``strategy`` with at most one node per (state, mode), which the patch
+    step needs (its index looks nodes up by that key); ``strategy`` itself
+    when it has that already, as ours always do.
+
+    Foreign automata need not: gr1c's and gr1py's, after the annotation is
+    recomputed (``annotate.recompute_annotation``), can hold two nodes of
+    one state and mode with different ranks.  Each group is merged into its
+    member of least ``rgrad`` (initial if any member is), every edge into
+    the group goes there, and only what the initial nodes reach is kept,
+    renumbered breadth-first.  The Definition 1 annotation survives: the
+    representative has the same state and mode (so the same goal and mode
+    rules) and a rank no higher, so an edge that decreased still does, and
+    one that kept its rank between two states violating a common env goal
+    keeps it or decreases; the representative's own edges are unchanged.
+    """
+    nodes = strategy.nodes
+    best: dict[tuple[tuple[int, ...], int], int] = {}
+    for i, n in enumerate(nodes):
+        j = best.setdefault((n.state, n.mode), i)
+        if n.rgrad < nodes[j].rgrad:
+            best[(n.state, n.mode)] = i
+    if len(best) == len(nodes):
+        return strategy
+    rep = [best[(n.state, n.mode)] for n in nodes]
+    initial = {rep[i] for i, n in enumerate(nodes) if n.initial}
+    order = sorted(initial)
+    new_id = {v: k for k, v in enumerate(order)}
+    queue = deque(order)
+    while queue:
+        for w in nodes[queue.popleft()].trans:
+            w = rep[w]
+            if w not in new_id:
+                new_id[w] = len(order)
+                order.append(w)
+                queue.append(w)
+    merged = [Node(nodes[v].state, nodes[v].mode, nodes[v].rgrad, v in initial,
+                   list(dict.fromkeys(new_id[rep[w]] for w in nodes[v].trans))) for v in order]
+    return Strategy(strategy.env, strategy.sys, merged, dict(strategy.extra))
+
+
 def _grow(game: Game, local: _LocalGame, index: _Index, affected_states: Any) -> Any:
     """One growth step of N: its post-image in phi', the states of the
     automaton's predecessors of nodes in N, and the affected states.
@@ -436,7 +486,9 @@ def patch(
     """Patch ``strategy`` (valid for ``game``) to the game changed by ``changes``.
 
     Returns the new strategy (``strategy`` itself is not changed; nodes the
-    patch did not touch are shared with it), the modified game phi' and a
+    patch did not touch are shared with it; a foreign automaton with several
+    nodes of one state and mode is merged first, :func:`one_node_per_key`),
+    the modified game phi' and a
     report; raises PatchError when no local patch exists within ``max_grow``
     growth steps.  The result is verified (Theorem 3) before it is returned:
     ``check`` True or ``"local"`` with ``verify_local`` (only what the patch
@@ -444,6 +496,7 @@ def patch(
     boundary; it falls back to the full check itself when the change is not
     local), ``"full"`` with the full ``verify``, False not at all.
     """
+    strategy = one_node_per_key(strategy)
     index = _Index(strategy)
     result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check)
     return result, changed, report
@@ -505,10 +558,22 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     local = _LocalGame(changed, region, region_states)
     new_goals = False
     removed: set[int] = set()
+    # Initial nodes given up (_propagate); None where the init
+    # interpretation fixes the initial states (the system chooses them only
+    # under the default one).
+    uninit: set[int] | None = set() if init is InitMode.ALL_ENV_EXIST_SYS_INIT else None
+    choices: list[tuple[tuple[int, ...], int]] = []
     real: bool | None = None  # phi' realizable; checked once, only on a failure path
     while True:
         if (affected_states & ~region) == game.false:
-            failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals, frozenset(removed))
+            failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals, frozenset(removed),
+                             frozenset(uninit or ()))
+            if isinstance(failure, dict) and uninit:
+                found = _initial_choices(local, index, failure, uninit, removed)
+                if isinstance(found, _Lost):
+                    failure = found
+                else:
+                    choices = found
             if isinstance(failure, dict):
                 locals_ = failure
                 break
@@ -527,11 +592,14 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
                 new_goals = True
                 report.new_goal_nodes = True
                 continue
-            if real and new_goals and _propagate(index, failure, U, goal_nodes, removed):
+            if real and new_goals and _propagate(index, failure, U, goal_nodes, removed, uninit, changed):
                 report.replan_rounds += 1
                 affected_states = c.states_bdd(
                     {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
                     | {nodes[v].state for v in removed})
+                # N must hold the other initial states the system may pick.
+                for env in {nodes[v].state[:len(game.env_vars)] for v in uninit or ()}:
+                    affected_states |= _initial_states(changed, env)
                 continue
         failure = failure.message
         if bigger is None:
@@ -559,7 +627,8 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     report.timings["local"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    _merge(local, index, locals_, goal_nodes, dropped, report)
+    report.initial_rechosen = len(uninit or ())
+    _merge(local, index, locals_, goal_nodes, dropped, report, uninit or set(), choices)
     for m in report.modes:
         m.affected = len(U.get(m.mode, ()))
     report.timings["merge"] = time.perf_counter() - t0
@@ -580,27 +649,42 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
 
 
 def _propagate(index: _Index, failure: _Lost, U: dict[int, list[int]], goal_nodes: list[int],
-               removed: set[int]) -> bool:
+               removed: set[int], uninit: set[int] | None, game: Game) -> bool:
     """Move the blame for a lost local problem one step back; False if
     nothing new can be blamed.
 
     A lost entry is entered by kept edges: its predecessors' moves are
     chosen again (goal nodes are repaired, other nodes join U).  A goal node
     with no move into its next mode is removed, and its predecessors are
-    blamed the same way.  Initial nodes cannot be blamed away."""
+    blamed the same way.  An initial node cannot be blamed away, except into
+    ``uninit`` (when not None) if SYSINIT allows another state with its env
+    values: the system then picks one of those (:func:`_initial_choices`)."""
     nodes, preds = index.nodes, index.preds
-    before = (sum(len(vs) for vs in U.values()), len(goal_nodes), len(removed))
+
+    def rechoosable(v: int) -> bool:
+        return (uninit is not None and v not in uninit
+                and game.count(_initial_states(game, nodes[v].state[:len(game.env_vars)])) > 1)
+
+    def count() -> tuple[int, ...]:
+        return sum(len(vs) for vs in U.values()), len(goal_nodes), len(removed), len(uninit or ())
+
+    before = count()
     blamed: list[int] = []
     if failure.goal_node is not None:
         v = failure.goal_node
-        if nodes[v].initial:
+        if nodes[v].initial and not rechoosable(v):
             return False
+        if nodes[v].initial:
+            uninit.add(v)
         removed.add(v)
         if v in goal_nodes:
             goal_nodes.remove(v)
         blamed = [v]
     else:
         blamed = failure.entries
+        uninit_now = [v for v in blamed if nodes[v].initial and rechoosable(v)]
+        if uninit_now:
+            uninit.update(uninit_now)
     for s in blamed:
         for u in preds[s]:
             if u in removed or u == s:
@@ -613,7 +697,7 @@ def _propagate(index: _Index, failure: _Lost, U: dict[int, list[int]], goal_node
     for vs in U.values():
         vs.sort()
     goal_nodes.sort()
-    return (sum(len(vs) for vs in U.values()), len(goal_nodes), len(removed)) != before
+    return count() != before
 
 
 def _affected(game: Game, changed: Game, index: _Index):
@@ -650,16 +734,18 @@ def _affected(game: Game, changed: Game, index: _Index):
 
 
 def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, affected_nodes,
-                  repaired: frozenset = frozenset(), removed: frozenset = frozenset()) -> _Local:
+                  repaired: frozenset = frozenset(), removed: frozenset = frozenset(),
+                  uninit: frozenset = frozenset()) -> _Local:
     """N^i, Entry^i, m*, Exit^i of Algorithm 1 for one mode (see module docstring).
 
     ``repaired``: goal nodes whose moves are chosen again (their old edges do
-    not make entries); ``removed``: goal nodes that must go (never exits)."""
+    not make entries); ``removed``: goal nodes that must go (never exits);
+    ``uninit``: initial nodes given up (no longer entries for being initial)."""
     nodes = index.nodes
     preds = index.preds
     n_i = [v for v in region_nodes if nodes[v].mode == mode]
     in_n = set(n_i)
-    entries = [v for v in n_i if nodes[v].initial or any(u not in in_n for u in preds[v])]
+    entries = [v for v in n_i if (nodes[v].initial and v not in uninit) or any(u not in in_n for u in preds[v])]
     candidates = [nodes[v].rgrad for v in affected_nodes] + [nodes[v].rgrad for v in entries if nodes[v].rgrad > 0]
     m_star = min(candidates) if affected_nodes else None
     exit_nodes = {nodes[v].state: v for v in n_i
@@ -669,7 +755,7 @@ def _mode_problem(local: _LocalGame, index: _Index, mode, region, region_nodes, 
     # from outside N^i, and from an exit too (a goal node whose next mode is
     # this one, e.g. with a single goal, or every other goal holding there).
     seeds = [v for v in replaced
-             if nodes[v].initial
+             if (nodes[v].initial and v not in uninit)
              or any(u not in replaced and u not in repaired and u not in removed for u in preds[v])]
     exits = local.coder.states_bdd(exit_nodes)
     goal = local.game.sys_goals[mode]
@@ -707,7 +793,7 @@ def _solve_local(local: _LocalGame, problem: _Local, stats: Stats, earlier: dict
 
 
 def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, tuple],
-           new_goals: bool = False, removed: frozenset = frozenset()):
+           new_goals: bool = False, removed: frozenset = frozenset(), uninit: frozenset = frozenset()):
     """All local problems on the local game's N: dict mode -> _Local, or a
     failure message; ``earlier`` as for :func:`_solve_local`; with
     ``new_goals`` the exits include new goal nodes (:func:`_solve_with_new_goals`)."""
@@ -717,14 +803,16 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
     region_nodes = index.nodes_in(local.game, region, local.region_states)
     locals_: dict[int, _Local] = {}
     repaired = frozenset(goal_nodes)
-    problems = {mode: _mode_problem(local, index, mode, region, region_nodes, affected_nodes, repaired, removed)
+    problems = {mode: _mode_problem(local, index, mode, region, region_nodes, affected_nodes, repaired, removed,
+                                    uninit)
                 for mode, affected_nodes in U.items() if affected_nodes}
     if new_goals:
         # New goal nodes may lead into any mode: every mode gets a problem.
         kept = _kept_states(local, index, problems, removed)
         for mode in range(len(local.game.sys_goals)):
             if mode not in problems:
-                problems[mode] = _mode_problem(local, index, mode, region, region_nodes, [], repaired, removed)
+                problems[mode] = _mode_problem(local, index, mode, region, region_nodes, [], repaired, removed,
+                                               uninit)
         _solve_with_new_goals(local, problems, kept, stats, earlier)
     else:
         for p in problems.values():
@@ -741,7 +829,7 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
             node = index.nodes[v]
             target = next_mode(local.game, c.cube(node.state), node.mode)
             if target not in locals_:
-                p = _mode_problem(local, index, target, region, region_nodes, [], repaired, removed)
+                p = _mode_problem(local, index, target, region, region_nodes, [], repaired, removed, uninit)
                 _solve_local(local, p, stats, earlier)
                 locals_[target] = p
             p = locals_[target]
@@ -753,6 +841,51 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
     finally:
         local.chooser().clear()
     return locals_
+
+
+def _initial_choices(local: _LocalGame, index: _Index, locals_: dict[int, _Local], uninit: set[int],
+                     removed: set[int]):
+    """New initial nodes for the env valuations whose initial nodes were given
+    up (default init: for every env valuation the system picks an initial
+    state satisfying SYSINIT): [(state, mode)], or _Lost.
+
+    For each such valuation without another initial node: a kept node with
+    that env part whose state satisfies SYSINIT (any mode: its play from
+    there is a play of the kept strategy), else a state of some mode's
+    local winning set (a new seed of that mode's local strategy)."""
+    game, c = local.game, local.coder
+    nodes = index.nodes
+    n_env = len(game.env_vars)
+    replaced = set().union(*(p.replaced for p in locals_.values()))
+    gone = uninit | removed
+    have = {n.state[:n_env] for v, n in enumerate(nodes) if n.initial and v not in gone}
+    out: list[tuple[tuple[int, ...], int]] = []
+    for env in sorted({nodes[v].state[:n_env] for v in uninit} - have):
+        allowed = _initial_states(game, env)
+        kept = [v for v in index.nodes_in(game, allowed) if v not in replaced and v not in gone]
+        if kept:
+            out.append((nodes[kept[0]].state, nodes[kept[0]].mode))
+            continue
+        for mode, p in sorted(locals_.items()):
+            states = c.states(p.win & allowed)
+            if states:
+                if states[0] not in p.seeds:
+                    p.seeds.append(states[0])
+                out.append((states[0], mode))
+                break
+        else:
+            return _Lost(f"no initial state for the env valuation {env} is won on this N "
+                         "(its initial node's state is lost)")
+    return out
+
+
+def _initial_states(game: Game, env: tuple[int, ...]) -> Any:
+    """The states the default init lets the system start from, given the env values."""
+    c = coder(game)
+    u = game.sys_init & game.care
+    for k, value in enumerate(env):
+        u &= c.value_cube(k, value)
+    return u
 
 
 def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], removed: frozenset) -> list[Any]:
@@ -867,8 +1000,11 @@ def _count(bdd: Any, u: Any, nvars: int) -> int:
     return int(round(bdd.count(u, nvars=nvars))) if nvars else int(u != bdd.false)
 
 
-def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, report) -> None:
-    """Algorithm 2, in place: local strategies into ``index``, rescaled, pruned."""
+def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, report,
+           uninit: set[int] = frozenset(), choices: list[tuple[tuple[int, ...], int]] = ()) -> None:
+    """Algorithm 2, in place: local strategies into ``index``, rescaled, pruned;
+    the initial nodes in ``uninit`` lose their flag, the (state, mode) of
+    ``choices`` become initial."""
     game, bdd, c = local.game, local.bdd, local.coder
     false = bdd.false
     nodes = index.nodes
@@ -973,6 +1109,14 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
             new_trans[v] = [u for u in nodes[v].trans if (v, u) not in dropped]
 
     garbage = replaced - set(created.values())
+    for v in uninit:
+        index.node(v).initial = False
+    for state, mode in choices:
+        p = locals_.get(mode)
+        v = by_key[(state, mode)]
+        if p is not None and v in p.replaced:
+            v = created[(state, mode)]
+        index.node(v).initial = True
 
     # Rewrite edges, keeping the predecessor lists in step.
     preds = index.preds
@@ -994,6 +1138,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
         if preds[w]:
             raise AssertionError(
                 f"internal error: entry {nodes[w].state} of mode {nodes[w].mode} was not a seed")
+    lost_pred.update(v for v in uninit if v not in garbage)
     dead = _prune(index, garbage, lost_pred)
 
     report.modes = []
@@ -1150,7 +1295,7 @@ class PatchSession:
 
     def __init__(self, game: Game, strategy: Strategy, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT):
         self.game = game
-        self.strategy = strategy
+        self.strategy = one_node_per_key(strategy)
         self.init = init
         self.reports: list[PatchReport] = []
         self._index: _Index | None = None

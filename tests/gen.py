@@ -14,9 +14,16 @@ insertion does, or ``import tests.gen``).
 - ``spec_text(spec)``: the spec written as gr1c ``.spc`` text, every
   operator application parenthesised, so that ``parse_spec(spec_text(s))``
   means the same as ``s`` whatever the precedence rules.
+- ``random_spec(rng)``: without hypothesis, for seeded loops (the gr1py
+  cross-check, ``tests/bench/fuzz_patch.py --random``): ``.spc`` text with
+  2 to 4 variables, fully parenthesised, comparison constants inside the
+  domains (gr1py reads no negative numbers), env moves mostly guarded so
+  that the environment seldom has no move.
 """
 
 from __future__ import annotations
+
+import random
 
 from hypothesis import strategies as st
 
@@ -215,4 +222,54 @@ def spec_text(spec: Spec) -> str:
         f"ENVGOAL: {conj('[]<>', spec.env_goals)};",
         f"SYSGOAL: {conj('[]<>', spec.sys_goals)};",
     ]
+    return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------ seeded, plain
+
+OPS = ("=", "!=", "<", "<=", ">", ">=")
+
+
+def _atom(rng: random.Random, variables, primed) -> str:
+    name, high = rng.choice(variables)
+    p = "'" if name in primed and rng.random() < 0.6 else ""
+    if high is None and rng.random() < 0.6:
+        return name + p
+    return f"({name}{p} {rng.choice(OPS)} {rng.randint(0, high or 1)})"
+
+
+def _formula(rng: random.Random, variables, primed=frozenset(), depth: int = 2) -> str:
+    if depth == 0 or rng.random() < 0.3:
+        return _atom(rng, variables, primed) if rng.random() < 0.95 else rng.choice(("True", "False"))
+    op = rng.choice(("&", "|", "->", "<->", "!"))
+    if op == "!":
+        return f"(!{_formula(rng, variables, primed, depth - 1)})"
+    return f"({_formula(rng, variables, primed, depth - 1)} {op} {_formula(rng, variables, primed, depth - 1)})"
+
+
+def random_spec(rng: random.Random) -> str:
+    env = [(f"e{k}", rng.choice((None, 1, 2))) for k in range(rng.randint(1, 2))]
+    sys_ = [(f"s{k}", rng.choice((None, 1, 2))) for k in range(rng.randint(1, 2))]
+    both = env + sys_
+    env_names = frozenset(n for n, _ in env)
+    all_names = env_names | {n for n, _ in sys_}
+    decl = lambda v: v[0] if v[1] is None else f"{v[0]} [0,{v[1]}]"  # noqa: E731
+    # Mostly guarded env moves, so that the environment seldom lacks a move.
+    env_trans = [f"({_formula(rng, both, depth=1)} -> {_formula(rng, env, env_names, 1)})"
+                 if rng.random() < 0.8 else _formula(rng, both, env_names) for _ in range(rng.randint(0, 2))]
+    sys_trans = [_formula(rng, both, all_names) for _ in range(rng.randint(1, 2))]
+    env_goals = [_formula(rng, both, depth=1) for _ in range(rng.randint(0, 1))]
+    sys_goals = [_formula(rng, both, depth=1) for _ in range(rng.randint(1, 2))]
+    lines = [
+        "ENV: " + " ".join(map(decl, env)) + ";",
+        "SYS: " + " ".join(map(decl, sys_)) + ";",
+        "ENVINIT: " + (_formula(rng, env, depth=1) if rng.random() < 0.7 else "") + ";",
+        "SYSINIT: " + (_formula(rng, sys_, depth=1) if rng.random() < 0.7 else "") + ";",
+        "SYSTRANS: " + " & ".join(f"[]{f}" for f in sys_trans) + ";",
+        "SYSGOAL: " + " & ".join(f"[]<>{f}" for f in sys_goals) + ";",
+    ]
+    if env_trans:
+        lines.append("ENVTRANS: " + " & ".join(f"[]{f}" for f in env_trans) + ";")
+    if env_goals:
+        lines.append("ENVGOAL: " + " & ".join(f"[]<>{f}" for f in env_goals) + ";")
     return "\n".join(lines) + "\n"

@@ -561,3 +561,87 @@ def test_incremental_check_catches_a_broken_new_goal_node(text, edc):
         nodes[i].trans = nodes[i].trans[1:]
         broken = Strategy(result.env, result.sys, nodes, dict(result.extra))
         assert not verify_local(changed, strategy, broken, region, original_game=game).ok, i
+
+
+# ------------------------------------------------- initial choices, foreign automata
+
+# The system picks s initially (empty SYSINIT); afterwards s' is e' = 1.
+FOLLOW_E = """ENV: e [0,2];
+SYS: s;
+SYSTRANS: [](s' <-> (e' = 1));
+"""
+
+
+def test_a_lost_initial_state_is_chosen_again():
+    """Under the default init the initial sys values are the system's choice:
+    when the change makes the chosen initial state losing, the patch picks
+    another one for that env valuation (here a kept node's state)."""
+    spec, game = load(FOLLOW_E)
+    strategy = synthesize(game).strategy
+    start = next(n.state for n in strategy.nodes if n.initial and n.state[0] == 1)
+    assert start == (1, 0)  # least sys values first; e' = 2 then forces s' = 0
+    changes = parse_edc("1 0\nrestrict 1 0 2 0\n", spec)
+    result, changed, report = patch(game, strategy, changes)
+    assert report.initial_rechosen == 1 and "1 initial node(s) re-chosen" in report.lines()[2]
+    assert report.to_json()["initial_rechosen"] == 1
+    v = verify(changed, result)
+    assert v.ok, v.report(result)
+    assert sorted(n.state for n in result.nodes if n.initial) == [(0, 0), (1, 1), (2, 0)]
+
+
+def test_a_lost_initial_state_is_refused_where_init_fixes_it():
+    from gr1patch.grammar.ast import InitMode
+
+    spec = parse_spec(FOLLOW_E, "<test>", init=InitMode.ALL_INIT)
+    game = compile_spec(spec)
+    strategy = synthesize(game, InitMode.ALL_INIT).strategy
+    changes = parse_edc("1 0\nrestrict 1 0 2 0\n", spec)
+    with pytest.raises(PatchError, match="unrealizable"):
+        patch(game, strategy, changes, init=InitMode.ALL_INIT)
+
+
+# Found by cross-checking with gr1py (tests/test_gr1py.py): its strategy for
+# this spec, with the annotation recomputed, has nodes 7 and 11 of one state
+# and mode; the patch crashed on it (its index holds one node per key).
+TWINS_SPEC = """ENV: e0 [0,2];
+SYS: s0 [0,1] s1;
+ENVINIT: (e0 != 2);
+SYSINIT: (s1 -> (s1 >= 0));
+SYSTRANS: []((s1' != 0) -> (s0' = 0));
+SYSGOAL: []<>(e0 <= 1) & []<>s1;
+ENVTRANS: []((s1 | s1) -> (s1 >= 1)) & []((s1 <-> (e0 = 0)) -> (e0' != 2));
+"""
+TWINS_AUT = """1
+0 0 1 0 1 0 0 2 3 4
+1 1 0 1 1 0 0 5 6 7
+2 0 0 1 0 1 0 8 9
+3 1 0 1 0 1 0 8 9 10
+4 2 0 1 0 1 0 11 6 5
+5 0 0 0 0 0 0 2 3 4
+6 1 0 0 0 0 0 2 3
+7 2 0 0 0 0 1 12 13
+8 0 0 0 0 1 1 2 3 4
+9 1 0 0 0 1 1 2 3
+10 2 0 0 0 1 1 2 3
+11 2 0 0 0 0 1 6 5
+12 0 0 1 0 0 0 5 6
+13 1 0 1 0 0 0 5 6 7
+"""
+
+
+def test_foreign_automaton_with_two_nodes_of_one_state_and_mode():
+    """gr1c's and gr1py's automata (annotation recomputed) may hold several
+    nodes of one (state, mode); the patch merges each group first."""
+    from gr1patch.solver.patch import one_node_per_key
+
+    spec, game = load(TWINS_SPEC)
+    twins = read_strategy(TWINS_AUT, "twins.aut", spec)
+    assert verify(game, twins).ok
+    merged = one_node_per_key(twins)
+    assert len({(n.state, n.mode) for n in merged.nodes}) == len(merged.nodes) < len(twins.nodes)
+    assert verify(game, merged).ok
+    assert one_node_per_key(merged) is merged
+    changes = parse_edc("0 1 0\n0 0 1\n0 0 0\n1 0 0\n2 0 0\nblocksys 0 0\n", spec)
+    result, changed, _ = patch(game, twins, changes)
+    v = verify(changed, result)
+    assert v.ok, v.report(result)

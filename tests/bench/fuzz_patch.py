@@ -12,6 +12,11 @@ patch (``check="full"``) must succeed exactly when the changed game is
 realizable, and its result must pass the full ``verify`` against the
 changed game.  Exit 1 if any trial missed a realizable change, returned an
 invalid strategy or raised an internal error.
+
+``--random K`` adds K random small specs (``tests/gen.py``'s
+``random_spec``, seeded by ``--seed``; the realizable ones are kept), and
+``--gr1py`` patches, for those, gr1py's strategy instead of ours (foreign
+automata, annotation recomputed as ``gr1patch patch`` does; needs gr1py).
 """
 
 from __future__ import annotations
@@ -34,6 +39,8 @@ from gr1patch.solver.synth import Unrealizable, synthesize
 from gr1patch.solver.verify import verify
 from gr1patch.specs.families import arbiter, lift
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/, for gen
+
 CORPUS_SPECS = ("counter.spc", "counter3.spc", "adv.spc", "gridworld_env.spc", "gridworld_bool.spc",
                 "gridworld_env_bool.spc", "trivial_partwin.spc")
 DEFAULT_CORPUS = Path(__file__).resolve().parents[3] / "shared" / "corpus" / "gr1c"
@@ -54,6 +61,60 @@ def games(init: InitMode, corpus: Path | None) -> dict:
         if strategy.nodes:
             out[name] = (spec, game, strategy)
     return out
+
+
+def random_games(k: int, seed: int, init: InitMode, from_gr1py: bool) -> dict:
+    """Up to ``k`` random small specs with a strategy (gr1py's, annotation
+    recomputed, with ``from_gr1py``)."""
+    from gen import random_spec
+
+    from gr1patch.solver.annotate import recompute_annotation
+    from gr1patch.solver.formats import read_strategy
+
+    rng = random.Random(seed)
+    out = {}
+    for n in range(k):
+        text = random_spec(rng)
+        spec = parse_spec(text, f"random{n}", init=init)
+        game = compile_spec(spec)
+        try:
+            strategy = synthesize(game, init).strategy
+        except Unrealizable:
+            continue
+        if from_gr1py:
+            strategy = _gr1py_strategy(text, spec, game)
+            if strategy is None:
+                continue
+            strategy = recompute_annotation(game, strategy)
+        if strategy.nodes:
+            out[f"random{n}"] = (spec, game, strategy)
+    return out
+
+
+def _gr1py_strategy(text: str, spec, game):
+    """gr1py's strategy when ours verifies it (gr1py lets the environment win
+    where it has no move, and drops some initial nodes, unlike gr1c)."""
+    import contextlib
+    import io
+
+    from gr1py.cli import loads
+    from gr1py.output import dumps_json
+    from gr1py.solve import synthesize as gr1py_synthesize
+
+    from gr1patch.solver.formats import read_strategy
+
+    bdd = game.bdd
+    if (game.care & ~bdd.exist(game.xp_bits, game.env_trans & game.care_next)) != bdd.false:
+        return None  # the environment can stall: gr1py's semantics differ (and it may crash)
+    if game.count(game.care) > 24:
+        return None  # gr1py's explicit synthesis gets slow
+    with contextlib.redirect_stdout(io.StringIO()):
+        tsys, exprtab = loads(text)
+        automaton = gr1py_synthesize(tsys, exprtab)
+    if automaton is None:
+        return None
+    strategy = read_strategy(dumps_json(tsys.symtab, automaton), "gr1py.json", spec)
+    return strategy if verify(game, strategy, annotation=False).ok else None
 
 
 def change(rng: random.Random, spec, strategy) -> str:
@@ -94,10 +155,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--init", default="ALL_ENV_EXIST_SYS_INIT", choices=[m.name for m in InitMode])
     ap.add_argument("--corpus", type=Path, default=DEFAULT_CORPUS,
                     help="gr1c corpus directory (its small specs join the families); 'none' to skip")
+    ap.add_argument("--random", type=int, default=0, metavar="K",
+                    help="also K random small specs (seeded by --seed)")
+    ap.add_argument("--gr1py", action="store_true",
+                    help="for the random specs, patch gr1py's strategies (needs gr1py)")
     args = ap.parse_args(argv)
     init = InitMode[args.init]
     corpus = None if str(args.corpus) == "none" or not args.corpus.is_dir() else args.corpus
     pool = games(init, corpus)
+    if args.random:
+        pool |= random_games(args.random, args.seed, init, args.gr1py)
     names = sorted(pool)
     if not names:
         ap.error(f"no spec is realizable and valid under {init.name}")
