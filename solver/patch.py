@@ -26,12 +26,14 @@ where gr1c's patch tool fails on most trials):
   eq. (6); they are repaired too: each env move gets a legal sys move into
   a kept node of the next mode or into that mode's local winning set
   (solving a local problem for that mode if it had none).
-- Under the default init the initial sys values are the system's choice:
-  an initial node whose state a change made losing is given up (blamed
-  like a lost entry, :func:`_propagate`) when SYSINIT allows another state
-  with its env values, and another initial state is picked
+- Where the init interpretation lets the system pick its initial state
+  (the default: per env valuation, a state of SYSINIT; ONE_SIDE_INIT with
+  only a SYSINIT: one state of it), an initial node whose state a change
+  made losing is given up (blamed like a lost entry, :func:`_propagate`)
+  when there is another state to start from, and another one is picked
   (:func:`_initial_choices`): a kept node's, else a state of a local
-  winning set.  Found by patching random small specs.
+  winning set; N grows to hold the candidates.  Found by patching random
+  small specs.
 - A local problem lost inside N, an entry outside the local winning set,
   or an affected node (repaired goal nodes included) outside N grows N by
   one step (:func:`_grow`: the post-image in phi', the states of the
@@ -92,7 +94,7 @@ from gr1patch.compiler.bdd import MintermEnumerator, backend_name, set_reorderin
 from .automaton import Node, Strategy
 from .changes import StateCoder, apply_changes, coder
 from .fixpoint import GoalIterates, Stats, env_goals_or_true, reach_iterates
-from .realizability import realizable
+from .realizability import one_side_mode, realizable
 from .synth import Ranking, next_mode, ranking
 from .verify import verify, verify_local
 
@@ -558,18 +560,18 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     local = _LocalGame(changed, region, region_states)
     new_goals = False
     removed: set[int] = set()
-    # Initial nodes given up (_propagate); None where the init
-    # interpretation fixes the initial states (the system chooses them only
-    # under the default one).
-    uninit: set[int] | None = set() if init is InitMode.ALL_ENV_EXIST_SYS_INIT else None
+    # Initial nodes given up (_propagate), where the init interpretation
+    # lets the system pick its initial state (choice is None where it does not).
+    uninit: set[int] = set()
+    choice = _initial_choice(changed, init)
     choices: list[tuple[tuple[int, ...], int]] = []
     real: bool | None = None  # phi' realizable; checked once, only on a failure path
     while True:
         if (affected_states & ~region) == game.false:
             failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals, frozenset(removed),
-                             frozenset(uninit or ()))
+                             frozenset(uninit))
             if isinstance(failure, dict) and uninit:
-                found = _initial_choices(local, index, failure, uninit, removed)
+                found = _initial_choices(local, index, failure, uninit, removed, choice)
                 if isinstance(found, _Lost):
                     failure = found
                 else:
@@ -592,14 +594,14 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
                 new_goals = True
                 report.new_goal_nodes = True
                 continue
-            if real and new_goals and _propagate(index, failure, U, goal_nodes, removed, uninit, changed):
+            if real and new_goals and _propagate(index, failure, U, goal_nodes, removed, uninit, choice):
                 report.replan_rounds += 1
                 affected_states = c.states_bdd(
                     {nodes[v].state for vs in U.values() for v in vs} | {nodes[v].state for v in goal_nodes}
                     | {nodes[v].state for v in removed})
                 # N must hold the other initial states the system may pick.
-                for env in {nodes[v].state[:len(game.env_vars)] for v in uninit or ()}:
-                    affected_states |= _initial_states(changed, env)
+                for group in {choice.group(nodes[v].state) for v in uninit}:
+                    affected_states |= choice.states(group)
                 continue
         failure = failure.message
         if bigger is None:
@@ -627,8 +629,8 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     report.timings["local"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    report.initial_rechosen = len(uninit or ())
-    _merge(local, index, locals_, goal_nodes, dropped, report, uninit or set(), choices)
+    report.initial_rechosen = len(uninit)
+    _merge(local, index, locals_, goal_nodes, dropped, report, uninit, choices)
     for m in report.modes:
         m.affected = len(U.get(m.mode, ()))
     report.timings["merge"] = time.perf_counter() - t0
@@ -649,7 +651,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
 
 
 def _propagate(index: _Index, failure: _Lost, U: dict[int, list[int]], goal_nodes: list[int],
-               removed: set[int], uninit: set[int] | None, game: Game) -> bool:
+               removed: set[int], uninit: set[int], choice: _InitialChoice | None) -> bool:
     """Move the blame for a lost local problem one step back; False if
     nothing new can be blamed.
 
@@ -657,16 +659,16 @@ def _propagate(index: _Index, failure: _Lost, U: dict[int, list[int]], goal_node
     chosen again (goal nodes are repaired, other nodes join U).  A goal node
     with no move into its next mode is removed, and its predecessors are
     blamed the same way.  An initial node cannot be blamed away, except into
-    ``uninit`` (when not None) if SYSINIT allows another state with its env
-    values: the system then picks one of those (:func:`_initial_choices`)."""
+    ``uninit`` when the init interpretation lets the system start from
+    another state instead (``choice``; :func:`_initial_choices`)."""
     nodes, preds = index.nodes, index.preds
 
     def rechoosable(v: int) -> bool:
-        return (uninit is not None and v not in uninit
-                and game.count(_initial_states(game, nodes[v].state[:len(game.env_vars)])) > 1)
+        return (choice is not None and v not in uninit
+                and choice.game.count(choice.states(choice.group(nodes[v].state))) > 1)
 
     def count() -> tuple[int, ...]:
-        return sum(len(vs) for vs in U.values()), len(goal_nodes), len(removed), len(uninit or ())
+        return sum(len(vs) for vs in U.values()), len(goal_nodes), len(removed), len(uninit)
 
     before = count()
     blamed: list[int] = []
@@ -682,9 +684,7 @@ def _propagate(index: _Index, failure: _Lost, U: dict[int, list[int]], goal_node
         blamed = [v]
     else:
         blamed = failure.entries
-        uninit_now = [v for v in blamed if nodes[v].initial and rechoosable(v)]
-        if uninit_now:
-            uninit.update(uninit_now)
+        uninit.update(v for v in blamed if nodes[v].initial and rechoosable(v))
     for s in blamed:
         for u in preds[s]:
             if u in removed or u == s:
@@ -843,25 +843,53 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
     return locals_
 
 
-def _initial_choices(local: _LocalGame, index: _Index, locals_: dict[int, _Local], uninit: set[int],
-                     removed: set[int]):
-    """New initial nodes for the env valuations whose initial nodes were given
-    up (default init: for every env valuation the system picks an initial
-    state satisfying SYSINIT): [(state, mode)], or _Lost.
+@dataclass
+class _InitialChoice:
+    """Where the init interpretation lets the system pick its initial state:
+    under the default one, per env valuation, a state satisfying SYSINIT
+    with those env values (``per_env``); under ONE_SIDE_INIT with only a
+    SYSINIT, one state satisfying it.  One initial node per group is needed."""
 
-    For each such valuation without another initial node: a kept node with
-    that env part whose state satisfies SYSINIT (any mode: its play from
-    there is a play of the kept strategy), else a state of some mode's
-    local winning set (a new seed of that mode's local strategy)."""
+    game: Game
+    per_env: bool
+
+    def group(self, state: tuple[int, ...]) -> tuple[int, ...]:
+        return state[:len(self.game.env_vars)] if self.per_env else ()
+
+    def states(self, group: tuple[int, ...]) -> Any:
+        """The states the system may start from in ``group``."""
+        c = coder(self.game)
+        u = self.game.sys_init & self.game.care
+        for k, value in enumerate(group):
+            u &= c.value_cube(k, value)
+        return u
+
+
+def _initial_choice(game: Game, init: InitMode) -> _InitialChoice | None:
+    if init is InitMode.ALL_ENV_EXIST_SYS_INIT:
+        return _InitialChoice(game, True)
+    if init is InitMode.ONE_SIDE_INIT and one_side_mode(game) == "sys":
+        return _InitialChoice(game, False)
+    return None  # every initial state is required
+
+
+def _initial_choices(local: _LocalGame, index: _Index, locals_: dict[int, _Local], uninit: set[int],
+                     removed: set[int], choice: _InitialChoice):
+    """New initial nodes for the groups (see _InitialChoice) whose initial
+    nodes were given up: [(state, mode)], or _Lost.
+
+    For each such group without another initial node: a kept node whose
+    state the system may start from (any mode: its play from there is a
+    play of the kept strategy), else a state of some mode's local winning
+    set (a new seed of that mode's local strategy)."""
     game, c = local.game, local.coder
     nodes = index.nodes
-    n_env = len(game.env_vars)
     replaced = set().union(*(p.replaced for p in locals_.values()))
     gone = uninit | removed
-    have = {n.state[:n_env] for v, n in enumerate(nodes) if n.initial and v not in gone}
+    have = {choice.group(n.state) for v, n in enumerate(nodes) if n.initial and v not in gone}
     out: list[tuple[tuple[int, ...], int]] = []
-    for env in sorted({nodes[v].state[:n_env] for v in uninit} - have):
-        allowed = _initial_states(game, env)
+    for group in sorted({choice.group(nodes[v].state) for v in uninit} - have):
+        allowed = choice.states(group)
         kept = [v for v in index.nodes_in(game, allowed) if v not in replaced and v not in gone]
         if kept:
             out.append((nodes[kept[0]].state, nodes[kept[0]].mode))
@@ -874,18 +902,9 @@ def _initial_choices(local: _LocalGame, index: _Index, locals_: dict[int, _Local
                 out.append((states[0], mode))
                 break
         else:
-            return _Lost(f"no initial state for the env valuation {env} is won on this N "
-                         "(its initial node's state is lost)")
+            what = f"for the env valuation {group} " if group else ""
+            return _Lost(f"no initial state {what}is won on this N (its initial node's state is lost)")
     return out
-
-
-def _initial_states(game: Game, env: tuple[int, ...]) -> Any:
-    """The states the default init lets the system start from, given the env values."""
-    c = coder(game)
-    u = game.sys_init & game.care
-    for k, value in enumerate(env):
-        u &= c.value_cube(k, value)
-    return u
 
 
 def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], removed: frozenset) -> list[Any]:

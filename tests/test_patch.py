@@ -589,6 +589,21 @@ def test_a_lost_initial_state_is_chosen_again():
     assert sorted(n.state for n in result.nodes if n.initial) == [(0, 0), (1, 1), (2, 0)]
 
 
+def test_a_lost_initial_state_is_chosen_again_under_one_side_init():
+    from gr1patch.grammar.ast import InitMode
+
+    one = InitMode.ONE_SIDE_INIT
+    spec = parse_spec(FOLLOW_E + "SYSINIT: e = 1;\n", "<test>", init=one)  # the system picks one state
+    game = compile_spec(spec)
+    strategy = synthesize(game, one).strategy
+    assert [n.state for n in strategy.nodes if n.initial] == [(1, 0)]
+    result, changed, report = patch(game, strategy, parse_edc("1 0\nrestrict 1 0 2 0\n", spec), init=one)
+    assert report.initial_rechosen == 1
+    v = verify(changed, result, init=one)
+    assert v.ok, v.report(result)
+    assert [n.state for n in result.nodes if n.initial] == [(1, 1)]
+
+
 def test_a_lost_initial_state_is_refused_where_init_fixes_it():
     from gr1patch.grammar.ast import InitMode
 

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import random
+import signal
 import sys
 import time
 from collections import Counter
@@ -43,6 +44,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/, for gen
 
 CORPUS_SPECS = ("counter.spc", "counter3.spc", "adv.spc", "gridworld_env.spc", "gridworld_bool.spc",
                 "gridworld_env_bool.spc", "trivial_partwin.spc")
+GR1PY_SECONDS = 5
 DEFAULT_CORPUS = Path(__file__).resolve().parents[3] / "shared" / "corpus" / "gr1c"
 
 
@@ -69,13 +71,15 @@ def random_games(k: int, seed: int, init: InitMode, from_gr1py: bool) -> dict:
     from gen import random_spec
 
     from gr1patch.solver.annotate import recompute_annotation
-    from gr1patch.solver.formats import read_strategy
 
     rng = random.Random(seed)
     out = {}
     for n in range(k):
         text = random_spec(rng)
-        spec = parse_spec(text, f"random{n}", init=init)
+        try:
+            spec = parse_spec(text, f"random{n}", init=init)
+        except InputError:  # e.g. both init sections under ONE_SIDE_INIT
+            continue
         game = compile_spec(spec)
         try:
             strategy = synthesize(game, init).strategy
@@ -108,9 +112,22 @@ def _gr1py_strategy(text: str, spec, game):
         return None  # the environment can stall: gr1py's semantics differ (and it may crash)
     if game.count(game.care) > 24:
         return None  # gr1py's explicit synthesis gets slow
-    with contextlib.redirect_stdout(io.StringIO()):
-        tsys, exprtab = loads(text)
-        automaton = gr1py_synthesize(tsys, exprtab)
+    def too_slow(*_):
+        raise TimeoutError
+
+    # gr1py's synthesis sometimes runs for minutes (or does not stop) on a
+    # few of these specs: skip a spec after GR1PY_SECONDS.
+    previous = signal.signal(signal.SIGALRM, too_slow)
+    signal.alarm(GR1PY_SECONDS)
+    try:
+        with contextlib.redirect_stdout(io.StringIO()):
+            tsys, exprtab = loads(text)
+            automaton = gr1py_synthesize(tsys, exprtab)
+    except TimeoutError:
+        return None
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
     if automaton is None:
         return None
     strategy = read_strategy(dumps_json(tsys.symtab, automaton), "gr1py.json", spec)
