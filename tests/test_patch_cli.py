@@ -308,30 +308,21 @@ def counter_changed():
     return spec, game, apply_changes(game, parse_edc(COUNTER_EDC, spec, "<edc>"))
 
 
-def test_gr1c_aut_strategy_is_patched(tmp_path):
+@pytest.mark.parametrize("aut, note", [
+    ("counter_gr1c.aut", "its annotation is not a Definition 1 reach annotation"),  # aut: no metadata
+    ("counter_unknown.aut", "it carries no reach annotation"),  # rgrad -1 everywhere, as gr1py writes
+])
+def test_foreign_aut_strategy_is_patched(tmp_path, aut, note):
     e = write(tmp_path, "c.edc", COUNTER_EDC)
     out = tmp_path / "p.json"
-    r = run(["patch", STRATEGIES / "counter.spc", "-a", STRATEGIES / "counter_gr1c.aut", "-e", e, "-o", out])
+    r = run(["patch", STRATEGIES / "counter.spc", "-a", STRATEGIES / aut, "-e", e, "-o", out])
     assert r.exit_code == 0, r.output
-    assert "recomputed the goal modes and reach annotation" in r.output
+    assert note in r.output and "recomputed the goal modes and reach annotation" in r.output
     spec, _, changed = counter_changed()
     result = read_strategy(out.read_text(), str(out), spec)
     v = verify(changed, result)
     assert v.ok, v.report(result)
     assert not [n for n in result.nodes for w in n.trans if (n.state, result.nodes[w].state) == ((2,), (3,))]
-
-
-def test_strategy_without_annotation_is_patched(tmp_path):
-    # rgrad -1 everywhere (gr1py's aut): the annotation is recomputed.
-    e = write(tmp_path, "c.edc", COUNTER_EDC)
-    out = tmp_path / "p.json"
-    r = run(["patch", STRATEGIES / "counter.spc", "-a", STRATEGIES / "counter_unknown.aut", "-e", e, "-o", out])
-    assert r.exit_code == 0, r.output
-    assert "no reach annotation" in r.output
-    spec, _, changed = counter_changed()
-    result = read_strategy(out.read_text(), str(out), spec)
-    v = verify(changed, result)
-    assert v.ok, v.report(result)
 
 
 def test_gr1c_aut_strategy_that_is_not_winning(tmp_path):
