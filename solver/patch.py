@@ -564,7 +564,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     # lets the system pick its initial state (choice is None where it does not).
     uninit: set[int] = set()
     choice = _initial_choice(changed, init)
-    choices: list[tuple[tuple[int, ...], int]] = []
+    new_initial: list[tuple[tuple[int, ...], int]] = []
     real: bool | None = None  # phi' realizable; checked once, only on a failure path
     while True:
         if (affected_states & ~region) == game.false:
@@ -575,7 +575,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
                 if isinstance(found, _Lost):
                     failure = found
                 else:
-                    choices = found
+                    new_initial = found
             if isinstance(failure, dict):
                 locals_ = failure
                 break
@@ -630,7 +630,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
 
     t0 = time.perf_counter()
     report.initial_rechosen = len(uninit)
-    _merge(local, index, locals_, goal_nodes, dropped, report, uninit, choices)
+    _merge(local, index, locals_, goal_nodes, dropped, report, uninit, new_initial)
     for m in report.modes:
         m.affected = len(U.get(m.mode, ()))
     report.timings["merge"] = time.perf_counter() - t0
@@ -1020,10 +1020,10 @@ def _count(bdd: Any, u: Any, nvars: int) -> int:
 
 
 def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, report,
-           uninit: set[int] = frozenset(), choices: list[tuple[tuple[int, ...], int]] = ()) -> None:
+           uninit: set[int] = frozenset(), new_initial: list[tuple[tuple[int, ...], int]] = ()) -> None:
     """Algorithm 2, in place: local strategies into ``index``, rescaled, pruned;
     the initial nodes in ``uninit`` lose their flag, the (state, mode) of
-    ``choices`` become initial."""
+    ``new_initial`` become initial."""
     game, bdd, c = local.game, local.bdd, local.coder
     false = bdd.false
     nodes = index.nodes
@@ -1130,7 +1130,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
     garbage = replaced - set(created.values())
     for v in uninit:
         index.node(v).initial = False
-    for state, mode in choices:
+    for state, mode in new_initial:
         p = locals_.get(mode)
         v = by_key[(state, mode)]
         if p is not None and v in p.replaced:
