@@ -603,30 +603,57 @@ def verify(
 # ---------------------------------------------------------------- incremental
 
 
-def changed_states(original: Any, changed: Any) -> Any:
-    """The states whose outgoing transitions differ between two games (a BDD).
+@dataclass
+class _Difference:
+    """How the changed game's moves differ from the original's, outside N.
 
-    ``exists env', sys'. (ENVTRANS xor ENVTRANS') | (SYSTRANS xor SYSTRANS')``
-    on the well-formed states.
+    ``moved``: states outside N whose SYSTRANS changed or whose ENVTRANS
+    gained a move.  ``restricted``: the other states outside N whose
+    ENVTRANS lost moves and nothing else.  ``removed_env``: every env
+    valuation (primed) some removed env move enters, or None when there are
+    too many to list (then ``restricted`` is folded into ``moved``).
     """
+
+    moved: Any
+    restricted: Any
+    removed_env: frozenset | None
+
+
+_REMOVED_ENV_LIMIT = 4096
+
+
+def _difference(original: Any, changed: Any, region: Any) -> _Difference:
     bdd = original.bdd
-    diff = bdd.apply("xor", original.env_trans, changed.env_trans) | bdd.apply(
-        "xor", original.sys_trans, changed.sys_trans
-    )
     nxt = original.xp_bits + original.yp_bits
-    return bdd.exist(nxt, diff & original.care_next) & original.care
+    outside = original.care & ~region
+    steps = original.care_next & outside
+    sys_diff = bdd.apply("xor", original.sys_trans, changed.sys_trans)
+    env_gained = changed.env_trans & ~original.env_trans
+    moved = bdd.exist(nxt, (sys_diff | env_gained) & steps)
+    lost = original.env_trans & ~changed.env_trans & steps & ~moved
+    restricted = bdd.exist(nxt, lost)
+    if restricted == bdd.false:
+        return _Difference(moved, restricted, frozenset())
+    entered = bdd.exist(original.x_bits + original.y_bits + original.yp_bits, lost)
+    if bdd.count(entered, nvars=len(original.xp_bits)) > _REMOVED_ENV_LIMIT:
+        return _Difference(moved | restricted, bdd.false, None)
+    removed = frozenset(
+        original.decode_env(m, primed=True) for m in bdd.pick_iter(entered, care_vars=original.xp_bits)
+    )
+    return _Difference(moved, restricted, removed)
 
 
-def _local_precondition(original: Any, changed: Any, region: Any) -> tuple[str | None, Any]:
-    """``(None, outside)`` if incremental checking applies, else ``(why, None)``.
+def _local_precondition(original: Any, changed: Any, region: Any) -> tuple[str | None, _Difference | None]:
+    """``(None, difference)`` if incremental checking applies, else ``(why, None)``.
 
     It applies when ``changed`` has the variables, initial conditions and
-    goals of ``original``.  ``outside`` is the set of states outside
-    ``region`` (N) whose outgoing transitions changed: empty when the
+    goals of ``original``.  ``difference`` describes the states outside
+    ``region`` (N) whose outgoing transitions changed: none when the
     changes only touch transitions out of N (the intended case); otherwise
     the nodes carrying such states are re-checked as well (a ``blocksys``
     of a cell also changes the moves out of obstacle cells, which no node
-    carries).
+    carries; a ``blockenv`` removes env moves out of every state, and only
+    the nodes with a successor entering the blocked value need a look).
     """
     if original.bdd is not changed.bdd:
         return "the two games do not share a BDD manager", None
@@ -643,7 +670,7 @@ def _local_precondition(original: Any, changed: Any, region: Any) -> tuple[str |
     )
     if not same:
         return "the changed game has other initial conditions or goals", None
-    return None, changed_states(original, changed) & ~region
+    return None, _difference(original, changed, region)
 
 
 def _key(node) -> tuple:
@@ -673,15 +700,20 @@ def verify_local(
     S1 in N, ``blocksys``/``blockenv`` of a value entered only from N).
     When D leaves N, the nodes whose state lies in D \\ N are re-checked
     as well (a ``blocksys`` of a cell also changes the moves out of the
-    obstacle cells, which no node carries, so this costs nothing there);
-    when they are more than half the automaton, or ``old_strategy`` /
+    obstacle cells, which no node carries, so this costs nothing there),
+    except where D \\ N only lost env moves (a ``blockenv`` removes the
+    moves into its value from every state): there only the nodes with a
+    successor entering an env valuation that some removed move enters are
+    re-checked, since the other nodes' moves all stay legal and fewer env
+    moves need no more successors; when these are more than half the
+    automaton, or ``old_strategy`` /
     ``original_game`` is missing, or initial conditions or goals differ,
     the full ``verify`` runs instead and ``checks[0]`` says why.
 
     What is re-checked (the same per-node and per-edge checks as ``verify``,
     shared code): nodes are matched to old nodes by their (state, mode) key
     (unique in both automata); a new node is *touched* if it is unmatched,
-    its state lies in N (or D), it is listed in ``touched_nodes``, or it differs
+    its state lies in N (or is one of the nodes of D above), it is listed in ``touched_nodes``, or it differs
     from its old node in successor keys, initial flag, or ``rgrad == 0``,
     or its old node was unreachable.  Then:
 
@@ -692,20 +724,27 @@ def verify_local(
       keeps every comparison, so those edges keep their verdict);
     - initial coverage if the set of initial states changed;
     - the SCC objective on the nodes lying on a (goal-free) cycle through a
-      touched node, found by a forward and a backward search from them.
+      *fresh* node (a touched node that is unmatched, was unreachable, or has
+      an edge its old node lacks), found by a forward and a backward search
+      from them.
 
     Why that suffices: an untouched node has the same state, mode, successor
     states and annotation (up to order) as a node of the old automaton, its
-    state is not in D so ENVTRANS/SYSTRANS out of it are the original ones,
-    and goals are unchanged; the strategy check and
+    state is not in D so ENVTRANS/SYSTRANS out of it are the original ones
+    (or it only lost env moves, none of them one it takes), and goals are
+    unchanged; the strategy check and
     Definition 1 are per node / per edge and read only these, so they keep
     the old (passing) verdict.  A bad cycle made only of untouched nodes
     would be a cycle of the old automaton with the same goal labels,
     reachable there (unreachable old nodes count as touched), which the old
-    ``verify`` excluded; so every bad cycle meets a touched node.
+    ``verify`` excluded; so every bad cycle meets a touched node.  The same
+    holds for a cycle whose every edge joins matched, formerly reachable
+    nodes by an edge of the old automaton, whether or not its nodes are
+    touched (a node that only lost edges, as after a ``blockenv``); so every
+    bad cycle has a fresh node, and an untouched node is never fresh.
 
     Cost: the BDD work (ENVTRANS/SYSTRANS cofactors, cubes) only on the
-    touched nodes, plus two BDD operations on the whole relations for D;
+    touched nodes, plus a few BDD operations on the whole relations for D;
     the rest is O(nodes + edges) Python list and dict work (matching, the
     rank-order comparison, reachability, membership in N and D, goal
     labels looked up in tables enumerated once per goal).  The SCC check
@@ -723,9 +762,10 @@ def verify_local(
     elif original_game is None:
         why = "no original game given"
     else:
-        why, outside = _local_precondition(original_game, changed_game, region)
+        why, diff = _local_precondition(original_game, changed_game, region)
         if why is None:
-            moved = _nodes_in(changed_game, outside, new_strategy)
+            moved = _nodes_in(changed_game, diff.moved, new_strategy)
+            moved += _entering(changed_game, diff, new_strategy)
             if 2 * len(moved) > len(new_strategy.nodes):
                 why = (f"the changes alter transitions out of the states of {len(moved)} of the "
                        f"{len(new_strategy.nodes)} nodes outside N")
@@ -820,13 +860,43 @@ def verify_local(
                     c.annotation_edge(v, w)
                     edges_checked += 1
     reach = c.reachable()
-    examined = c.objective(reach, sources={v for v in touched if v in reach})
+
+    def fresh(v: int) -> bool:
+        """Unmatched, unreachable before, or with an edge the old automaton lacks."""
+        u = match[v]
+        if u is None or u not in old_reach:
+            return True
+        before = old_succs[u]
+        return any(match[w] not in before for w in c.succs[v])
+
+    examined = c.objective(reach, sources={v for v in touched if v in reach and fresh(v)})
     c.res.checks.insert(
         0,
         f"incremental: {len(touched)} of {len(new)} node(s) re-checked "
         f"({len(in_region)} in N), {edges_checked} edge(s), objective on {examined} node-goal pair(s)",
     )
     return c.res
+
+
+def _entering(game: Any, diff: _Difference, strategy: Strategy) -> list[int]:
+    """Nodes in ``diff.restricted`` with a successor whose env values
+    ``diff.removed_env`` holds: the only ones there whose moves may have
+    turned illegal (their other moves are still allowed, and fewer env
+    moves need no more successors)."""
+    removed = diff.removed_env
+    if not removed:
+        return []
+    nodes, n, k = strategy.nodes, len(strategy.nodes), len(game.env_vars)
+    entering = [
+        v for v, node in enumerate(nodes)
+        if any(not (isinstance(w, int) and 0 <= w < n) or tuple(nodes[w].state[:k]) in removed
+               for w in node.trans)
+    ]
+    if not entering:
+        return []
+    inside = _GoalTable(game, diff.restricted)
+    n_vars = len(game.variables)
+    return [v for v in entering if len(nodes[v].state) == n_vars and inside(nodes[v].state)]
 
 
 def _cmp(a, b) -> int:

@@ -16,7 +16,7 @@ from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.patch import patch
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.automaton import Node, Strategy
-from gr1patch.solver.verify import _local_precondition, _nodes_in, changed_states, verify, verify_local
+from gr1patch.solver.verify import _local_precondition, _nodes_in, verify, verify_local
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
 SPEC = EXAMPLES / "gridworld.spc"
@@ -29,6 +29,20 @@ def patched():
     game = compile_spec(spec)
     old = synthesize(game).strategy
     changes = parse_edc(EDC.read_text(), spec, str(EDC))
+    new, changed, _ = patch(game, old, changes, check=False)
+    region = neighbourhood_bdd(game, changes) & game.care
+    return game, changed, old, new, region
+
+
+@pytest.fixture(scope="module")
+def env_blocked():
+    """The bundled example after ``blockenv 1 12``: the obstacle may no longer
+    enter (1, 12), which removes env moves out of every state next to it."""
+    spec = parse_spec(SPEC.read_text(), str(SPEC))
+    game = compile_spec(spec)
+    old = synthesize(game).strategy
+    start = " ".join(map(str, old.nodes[0].state))
+    changes = parse_edc(f"{start}\nblockenv 1 12\n", spec, "<edc>")
     new, changed, _ = patch(game, old, changes, check=False)
     region = neighbourhood_bdd(game, changes) & game.care
     return game, changed, old, new, region
@@ -59,8 +73,12 @@ def test_precondition_holds_for_the_edc(patched):
     """blocksys also changes the moves out of obstacle cells (outside N),
     but no node can be there: the occupiable changed states lie in N."""
     game, changed, old, new, region = patched
-    why, outside = _local_precondition(game, changed, region)
-    assert why is None and outside == changed_states(game, changed) & ~region
+    why, diff = _local_precondition(game, changed, region)
+    bdd = game.bdd
+    differs = bdd.apply("xor", game.env_trans, changed.env_trans) | bdd.apply("xor", game.sys_trans, changed.sys_trans)
+    d = bdd.exist(game.xp_bits + game.yp_bits, differs & game.care_next) & game.care
+    outside = diff.moved | diff.restricted
+    assert why is None and outside == d & ~region
     assert outside != game.false
     assert _nodes_in(game, outside, old) == _nodes_in(game, outside, new) == []
 
@@ -139,6 +157,59 @@ def test_occupied_changed_states_outside_n_are_rechecked(patched):
     assert r.kinds() == verify(changed, old).kinds()
 
 
+def test_blockenv_checked_incrementally(env_blocked):
+    """Nodes outside N that only lost env moves keep their verdict unless a
+    successor enters the blocked value; the patched strategy (which dropped
+    those successors) is accepted without the full verify."""
+    game, changed, old, new, region = env_blocked
+    assert len(new.nodes) < len(old.nodes)
+    r = local(env_blocked)
+    assert r.ok, r.report(new)
+    assert verify(changed, new).ok
+    assert r.checks[0].startswith("incremental:")
+    assert int(r.checks[0].split()[1]) < len(new.nodes)
+    # Those nodes only lost edges: no cycle through them is new.
+    assert "objective on 0 node-goal pair(s)" in r.checks[0]
+
+
+FLIP = """\
+ENV: e;
+SYS: x [0,2];
+SYSTRANS: [](x = 0 -> (x' = 0 | x' = 1)) & [](x = 1 -> (x' = 1 | x' = 2))
+& [](x = 2 -> (x' = 2 | x' = 0)) & [](e' -> x' != 2);
+ENVGOAL: []<> !e;
+SYSGOAL: []<> x = 2;
+"""
+
+
+def test_blockenv_of_a_value_entered_from_everywhere_stays_incremental():
+    """``blockenv 1`` removes an env move out of every state; once the patch
+    has dropped the successors with e = 1, no node takes a removed move, so
+    no node outside N needs the full check."""
+    spec = parse_spec(FLIP, "<flip>")
+    game = compile_spec(spec)
+    old = synthesize(game).strategy
+    assert any(n.state[0] == 1 for n in old.nodes)
+    changes = parse_edc("0 0\nblockenv 1\n", spec, "<edc>")
+    new, changed, _ = patch(game, old, changes, check=False)
+    region = neighbourhood_bdd(game, changes) & game.care
+    r = verify_local(changed, old, new, region, original_game=game)
+    assert r.ok and verify(changed, new).ok
+    assert r.checks[0].startswith("incremental:"), r.checks[0]
+
+
+def test_blockenv_successor_into_blocked_value_caught(env_blocked):
+    """The unpatched strategy still lets the obstacle enter (1, 12): each node
+    with such a successor is re-checked, none of them lies in N."""
+    game, changed, old, _, region = env_blocked
+    r = verify_local(changed, old, old, region, original_game=game)
+    assert r.checks[0].startswith("incremental:")
+    full = verify(changed, old)
+    assert r.kinds() == full.kinds() == {"illegal-env"}
+    assert r.counts == full.counts
+    assert [v.nodes for v in r.violations["illegal-env"]] == [v.nodes for v in full.violations["illegal-env"]]
+
+
 FREE = """\
 SYS: x [0,7];
 SYSGOAL: []<> x = 0;
@@ -189,12 +260,14 @@ def test_objective_through_touched_node_without_annotation():
     assert r.kinds() == {"objective"} == verify(changed, new, annotation=False).kinds()
 
 
+@pytest.mark.parametrize("fixture", ["patched", "env_blocked"])
 @pytest.mark.parametrize("seed", range(4))
-def test_random_mutations_agree_with_full_verify(patched, seed):
+def test_random_mutations_agree_with_full_verify(request, fixture, seed):
     """Soundness on random single mutations: verify_local fails exactly when verify does."""
     import random
 
     rng = random.Random(seed)
+    patched = request.getfixturevalue(fixture)
     game, changed, old, new0, region = patched
     for _ in range(15):
         new = copy.deepcopy(new0)
