@@ -701,7 +701,13 @@ def _propagate(index: _Index, failure: _Lost, U: dict[int, list[int]], goal_node
 
 
 def _affected(game: Game, changed: Game, index: _Index):
-    """Cond1 and Cond2 nodes, and edges whose env move is no longer allowed."""
+    """Cond1 and Cond2 nodes, and edges whose env move is no longer allowed.
+
+    Where SYSTRANS changed, every edge of the nodes there is checked.  Where
+    only env moves were removed, only the edges entering an env valuation
+    that some removed move enters can be dropped (a ``blockenv`` removes
+    moves out of every state, but few edges take them): those are found
+    from the nodes with that valuation, by their predecessors."""
     bdd = game.bdd
     c = coder(game)
     false = bdd.false
@@ -710,22 +716,43 @@ def _affected(game: Game, changed: Game, index: _Index):
     cond1: set[int] = set()
     dropped: set[tuple[int, int]] = set()
     env_same = changed.env_trans == game.env_trans
-    lost = bdd.exist(nxt, game.sys_trans & ~changed.sys_trans)
+    env_t, sys_t = changed.env_trans, changed.sys_trans
+    lost_sys = bdd.exist(nxt, game.sys_trans & ~changed.sys_trans)
+    checked: list[int] = index.nodes_in(game, lost_sys) if lost_sys != false else []
+    for v in checked:
+        node = nodes[v]
+        here = c.cube(node.state)
+        env_ok = env_t & here
+        sys_ok = sys_t & here
+        for w in node.trans:
+            nxt_cube = c.cube(nodes[w].state, primed=True)
+            if (env_ok & nxt_cube) == false:
+                dropped.add((v, w))
+            elif (sys_ok & nxt_cube) == false:
+                cond1.add(v)
     if not env_same:
-        lost |= bdd.exist(game.xp_bits, game.env_trans & ~changed.env_trans)
-    if lost != false:
-        env_t, sys_t = changed.env_trans, changed.sys_trans
-        for v in index.nodes_in(game, lost):
-            node = nodes[v]
-            here = c.cube(node.state)
-            env_ok = env_t & here
-            sys_ok = sys_t & here
-            for w in node.trans:
+        lost_env = game.env_trans & ~changed.env_trans & ~lost_sys & game.care & game.care_next
+        entered = bdd.exist(game.x_bits + game.y_bits + game.yp_bits, lost_env)
+        if entered != false:
+            done = set(checked)
+            k = len(game.env_vars)
+            if bdd.count(entered, nvars=len(game.xp_bits)) <= len(nodes):
+                removed = {game.decode_env(a, primed=True)
+                           for a in bdd.pick_iter(entered, care_vars=game.xp_bits)}
+                targets: Any = [w for w, n in enumerate(nodes) if n.state[:k] in removed]
+            else:
+                targets = range(len(nodes))
+            env_ok_at: dict[int, Any] = {}
+            for w in targets:
                 nxt_cube = c.cube(nodes[w].state, primed=True)
-                if (env_ok & nxt_cube) == false:
-                    dropped.add((v, w))
-                elif (sys_ok & nxt_cube) == false:
-                    cond1.add(v)
+                for v in index.preds[w]:
+                    if v in done:
+                        continue
+                    env_ok = env_ok_at.get(v)
+                    if env_ok is None:
+                        env_ok = env_ok_at[v] = env_t & c.cube(nodes[v].state)
+                    if (env_ok & nxt_cube) == false:
+                        dropped.add((v, w))
     cond2: set[int] = set()
     if not env_same:
         gained_env = bdd.exist(game.xp_bits, changed.env_trans & ~game.env_trans)
@@ -1186,7 +1213,9 @@ def _prune(index: _Index, garbage: set[int], lost_pred: set[int]) -> set[int]:
     """The nodes no longer reachable from an initial node: ``garbage``, what
     only it reached (reference counting), and pred-closed sets without an
     initial node found by a backward search from the nodes that lost a
-    predecessor; a forward sweep only when a search exceeds its budget."""
+    predecessor; a forward sweep only when a search exceeds its budget, or
+    the searches together have visited as many nodes as the sweep would
+    (a ``blockenv`` drops edges all over the automaton)."""
     nodes, preds = index.nodes, index.preds
     dead = set(garbage)
     work = deque(w for w in lost_pred if w not in dead)
@@ -1199,6 +1228,7 @@ def _prune(index: _Index, garbage: set[int], lost_pred: set[int]) -> set[int]:
             preds[u].remove(w)
             work.append(u)
     budget = 64 + 8 * (len(lost_pred) + len(garbage))
+    spent, sweep = 0, len(nodes)
     alive: set[int] = set()
     for w in sorted(lost_pred - dead):
         if w in alive or w in dead:
@@ -1215,8 +1245,9 @@ def _prune(index: _Index, garbage: set[int], lost_pred: set[int]) -> set[int]:
                 if p not in seen:
                     seen.add(p)
                     heapq.heappush(heap, p)
-            if len(seen) > budget:
+            if len(seen) > budget or spent + len(seen) > sweep:
                 return dead | _unreachable(index, dead)
+        spent += len(seen)
         if found:
             alive.add(w)
         else:  # a pred-closed set without an initial node
