@@ -262,6 +262,7 @@ class _Checker:
         self._sat_sys: dict[int, list[bool]] = {}
         self._sat_env: dict[int, list[bool]] = {}
         self.n_goals = len(game.sys_goals)
+        self._rankable: list[bool] | None = None  # see annotation_edge
 
     # -- helpers ------------------------------------------------------------
     def named(self, state) -> dict[str, int]:
@@ -471,17 +472,20 @@ class _Checker:
                          [i], [self.named(node.state)])
 
     def annotation_edge(self, i: int, j: int) -> None:
-        """Rules 2 and 3 on the edge ``i -> j``."""
-        if not (self.good[i] and self.in_range(i) and self.good[j] and self.in_range(j)):
+        """Rules 2 and 3 on the edge ``i -> j`` (after ``domains``: it runs on
+        every edge, so which nodes have a well-formed state and annotation
+        is worked out once)."""
+        rankable = self._rankable
+        if rankable is None:
+            rankable = self._rankable = [g and self.in_range(k) for k, g in enumerate(self.good)]
+        if not (rankable[i] and rankable[j]):
             return
         res, node, succ = self.res, self.nodes[i], self.nodes[j]
-        # The states by name only for a violation (this runs on every edge).
-        states = lambda: [self.named(node.state), self.named(succ.state)]  # noqa: E731
         if node.rgrad != 0:
             if succ.mode != node.mode:
                 res.add("annotation-mode",
                         f"rgrad {node.rgrad} > 0 but mode {node.mode} -> {succ.mode}",
-                        [i, j], states())
+                        [i, j], self._named_pair(node, succ))
                 return
             if node.rgrad > succ.rgrad:
                 return
@@ -490,7 +494,7 @@ class _Checker:
                 res.add("annotation-progress",
                         f"rgrad {node.rgrad} -> {succ.rgrad} and no env goal "
                         "violated at both ends",
-                        [i, j], states())
+                        [i, j], self._named_pair(node, succ))
         else:
             sat = self.sat_sys(i)
             unmet = [r for r in _between(node.mode, succ.mode, self.n_goals) if not sat[r]]
@@ -498,7 +502,10 @@ class _Checker:
                 res.add("annotation-advance",
                         f"mode {node.mode} -> {succ.mode} skips sys goal(s) "
                         f"{', '.join(map(str, unmet))} that the state does not satisfy",
-                        [i, j], states())
+                        [i, j], self._named_pair(node, succ))
+
+    def _named_pair(self, node, succ) -> list[dict[str, int]]:
+        return [self.named(node.state), self.named(succ.state)]
 
     # -- 5. the GR(1) objective on the automaton graph ----------------------
     def reachable(self) -> set[int]:
@@ -830,7 +837,7 @@ def verify_local(
             o.initial != node.initial
             or (o.rgrad == 0) != (node.rgrad == 0)
             or len(c.succs[v]) != len(node.trans)
-            or sorted(_key(new[w]) for w in c.succs[v]) != sorted(_key(old[x]) for x in old_succs[u])
+            or not _same_successors([match[w] for w in c.succs[v]], old_succs[u])
         ):
             touched.add(v)
     order = sorted(touched)
@@ -849,8 +856,13 @@ def verify_local(
             for w in c.succs[v]:
                 c.annotation_edge(v, w)
                 edges_checked += 1
+        # Untouched nodes' successors are matched (their keys are the old
+        # successors'); if every mode's ranks kept their order, so did each
+        # such edge, and only edges into unmatched nodes need a look.
+        kept = _rank_order_kept(new, old, match)
+        unmatched = {w for w, x in enumerate(match) if x is None}
         for v, node in enumerate(new):
-            if v in touched:
+            if v in touched or (kept and unmatched.isdisjoint(c.succs[v])):
                 continue
             o = old[match[v]]  # untouched: matched
             for w in c.succs[v]:
@@ -886,17 +898,52 @@ def _entering(game: Any, diff: _Difference, strategy: Strategy) -> list[int]:
     removed = diff.removed_env
     if not removed:
         return []
-    nodes, n, k = strategy.nodes, len(strategy.nodes), len(game.env_vars)
-    entering = [
-        v for v, node in enumerate(nodes)
-        if any(not (isinstance(w, int) and 0 <= w < n) or tuple(nodes[w].state[:k]) in removed
-               for w in node.trans)
-    ]
+    nodes, k = strategy.nodes, len(game.env_vars)
+    into = {w for w, node in enumerate(nodes) if tuple(node.state[:k]) in removed}
+    entering = [v for v, node in enumerate(nodes) if _meets(into, node.trans)]
     if not entering:
         return []
     inside = _GoalTable(game, diff.restricted)
     n_vars = len(game.variables)
     return [v for v in entering if len(nodes[v].state) == n_vars and inside(nodes[v].state)]
+
+
+def _meets(ids: set[int], trans: list) -> bool:
+    try:
+        return not ids.isdisjoint(trans)
+    except TypeError:  # a successor that is not even hashable: look at the node
+        return True
+
+
+def _same_successors(now: list, before: list[int]) -> bool:
+    """The matched ids of a node's successors are its old node's successors
+    (as a multiset; an unmatched successor, None, never is)."""
+    if now == before:
+        return True
+    if None in now or len(now) != len(before):
+        return False
+    return sorted(now) == sorted(before)
+
+
+def _rank_order_kept(new: list, old: list, match: list) -> bool:
+    """Within each mode, ``rgrad`` of the matched nodes is a strictly
+    increasing function of their old ``rgrad`` (what Algorithm 2's rescaling
+    does to kept nodes): then every comparison between two of them is the
+    old one.  Definition 1 compares ranks only along edges inside a mode."""
+    by_mode: dict[Any, list[tuple[int, int]]] = {}
+    for v, u in enumerate(match):
+        if u is None:
+            continue
+        a, b = old[u].rgrad, new[v].rgrad
+        if type(a) is not int or type(b) is not int:
+            return False
+        by_mode.setdefault(new[v].mode, []).append((a, b))
+    for pairs in by_mode.values():
+        pairs.sort()
+        for (a1, b1), (a2, b2) in zip(pairs, pairs[1:]):
+            if (b1 != b2) if a1 == a2 else (b1 >= b2):
+                return False
+    return True
 
 
 def _cmp(a, b) -> int:
