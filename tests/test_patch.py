@@ -298,6 +298,27 @@ def test_env_restrict_drops_edges():
     assert all(result.nodes[j].state[0] == 0 for j in node.trans)
 
 
+@pytest.mark.parametrize("text, edc", [
+    pytest.param(None, None, id="bundled-gridworld"),
+    pytest.param(TOGGLE, "0 0\nblockenv 1\n", id="blockenv"),
+    pytest.param(ENV_RELAX, "0 1\n0 0\n0 3\nrelax 0 1 1\n", id="env-relax"),
+])
+def test_patch_on_the_autoref_backend(text, edc):
+    """The patch and its incremental check on dd.autoref (pure Python BDDs,
+    the fallback when CUDD is missing), as on CUDD."""
+    if text is None:
+        text = (EXAMPLES / "gridworld.spc").read_text()
+        edc = (EXAMPLES / "gridworld-block.edc").read_text()
+    spec = parse_spec(text, "<test>")
+    game = compile_spec(spec, backend="autoref")
+    strategy = synthesize(game).strategy
+    changes = parse_edc(edc, spec, "<edc>")
+    result, changed, report = patch(game, strategy, changes, check=True)
+    assert not report.unchanged
+    v = verify(changed, result)
+    assert v.ok, v.report(result)
+
+
 def test_blockenv_prunes_unreachable_nodes():
     strategy, result, report = patched(TOGGLE, "0 0\nblockenv 1\n")
     assert not any(n.state[0] == 1 for n in result.nodes)
