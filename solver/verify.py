@@ -43,6 +43,7 @@ have changed; its docstring states the precondition and why it suffices.
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from typing import Any, Iterable
 
@@ -218,9 +219,15 @@ class _GoalTable:
             self.index, self.sat = [], {()}
         elif bdd.count(u, nvars=len(self.bits)) <= limit:
             self.sat = {game._decode(variables, a, False) for a in bdd.pick_iter(u, care_vars=self.bits)}
+        # The key of a state, at C speed (itemgetter of one index gives a value, not a 1-tuple).
+        if len(self.index) > 1:
+            self.key = operator.itemgetter(*self.index)
+        else:
+            index = self.index
+            self.key = lambda state: tuple([state[k] for k in index])
 
     def __call__(self, state: tuple[int, ...]) -> bool:
-        key = tuple([state[k] for k in self.index])
+        key = self.key(state)
         if self.sat is not None:
             return key in self.sat
         r = self.cache.get(key)
@@ -345,11 +352,17 @@ class _Checker:
     def edges(self) -> None:
         """Successor ids that are nodes (every node: no BDD work)."""
         nodes, n = self.nodes, len(self.nodes)
+        succs = []
         for i, node in enumerate(nodes):
-            for j in node.trans:
+            trans = node.trans
+            if _node_ids(trans, n):
+                succs.append(trans)
+                continue
+            for j in trans:
                 if not (isinstance(j, int) and 0 <= j < n):
                     self.res.add("edge", f"successor {j!r} is not a node (0..{n - 1})", [i])
-        self.succs = [[j for j in node.trans if isinstance(j, int) and 0 <= j < n] for node in nodes]
+            succs.append([j for j in trans if isinstance(j, int) and 0 <= j < n])
+        self.succs = succs
 
     def initial_nodes(self) -> list[int]:
         return [i for i, n in enumerate(self.nodes) if n.initial and self.good[i]]
@@ -531,23 +544,25 @@ class _Checker:
         n_env = len(self.game.env_goals)
         examined = 0
         for goal in range(self.n_goals):
+            at_goal = self._sys_tables[goal]
+
             def free(v: int) -> bool:
-                return v in reach and not self.sat_sys(v)[goal]
+                return v in reach and not at_goal(nodes[v].state)
 
             if sources is None:
                 keep = [v for v in reach if not self.sat_sys(v)[goal]]
             else:
                 # forward from the sources, then backward to them, inside ~goal
                 fwd = {v for v in sources if free(v)}
+                out: set[int] = set()  # seen, not free
                 stack = list(fwd)
                 preds: dict[int, list[int]] = {}
                 while stack:
                     v = stack.pop()
                     for w in succs[v]:
-                        if not good[w]:
-                            continue
                         if w not in fwd:
-                            if not free(w):
+                            if w in out or not good[w] or not free(w):
+                                out.add(w)
                                 continue
                             fwd.add(w)
                             stack.append(w)
@@ -684,6 +699,29 @@ def _key(node) -> tuple:
     return (tuple(node.state), node.mode)
 
 
+def _duplicates(keys: list) -> set:
+    seen: set = set()
+    dup: set = set()
+    for k in keys:
+        if k in seen:
+            dup.add(k)
+        seen.add(k)
+    return dup
+
+
+def _node_ids(trans: Any, n: int) -> bool:
+    """``trans`` is a list of plain ints in 0..n-1 (checked at C speed: the
+    common case; anything else gets a look item by item)."""
+    if type(trans) is not list:
+        return False
+    if not trans:
+        return True
+    try:
+        return set(map(type, trans)) == {int} and min(trans) >= 0 and max(trans) < n
+    except TypeError:
+        return False
+
+
 def verify_local(
     changed_game: Any,
     old_strategy: Strategy | None,
@@ -791,26 +829,20 @@ def verify_local(
     n_old = len(old)
 
     # Match new nodes to old ones by a (state, mode) key unique on both sides.
-    old_by_key: dict[tuple, int] = {}
-    dup_old: set[tuple] = set()
-    for u, node in enumerate(old):
-        k = _key(node)
-        if k in old_by_key:
-            dup_old.add(k)
-        old_by_key[k] = u
-    new_by_key: dict[tuple, int] = {}
-    dup_new: set[tuple] = set()
-    for v, node in enumerate(new):
-        k = _key(node)
-        if k in new_by_key:
-            dup_new.add(k)
-        new_by_key[k] = v
-    match: list[int | None] = []
-    for node in new:
-        k = _key(node)
-        match.append(None if k in dup_old or k in dup_new else old_by_key.get(k))
+    old_keys = [_key(node) for node in old]
+    new_keys = [_key(node) for node in new]
+    old_by_key = {k: u for u, k in enumerate(old_keys)}
+    new_by_key = {k: v for v, k in enumerate(new_keys)}
+    dup_old = _duplicates(old_keys) if len(old_by_key) < n_old else set()
+    dup_new = _duplicates(new_keys) if len(new_by_key) < len(new) else set()
+    get = old_by_key.get
+    if dup_old or dup_new:
+        match: list[int | None] = [None if k in dup_old or k in dup_new else get(k) for k in new_keys]
+    else:
+        match = [get(k) for k in new_keys]
 
-    old_succs = [[j for j in n.trans if isinstance(j, int) and 0 <= j < n_old] for n in old]
+    old_succs = [n.trans if _node_ids(n.trans, n_old) else [j for j in n.trans if isinstance(j, int) and 0 <= j < n_old]
+                 for n in old]
     old_reach: set[int] = {u for u, n in enumerate(old) if n.initial}
     stack = list(old_reach)
     while stack:
@@ -857,12 +889,12 @@ def verify_local(
                 c.annotation_edge(v, w)
                 edges_checked += 1
         # Untouched nodes' successors are matched (their keys are the old
-        # successors'); if every mode's ranks kept their order, so did each
-        # such edge, and only edges into unmatched nodes need a look.
-        kept = _rank_order_kept(new, old, match)
-        unmatched = {w for w, x in enumerate(match) if x is None}
+        # successors'); if, within every mode, the untouched nodes' ranks
+        # kept their order, so did each edge between two of them, and only
+        # the edges into touched nodes need a look.
+        kept = _rank_order_kept(new, old, match, touched)
         for v, node in enumerate(new):
-            if v in touched or (kept and unmatched.isdisjoint(c.succs[v])):
+            if v in touched or (kept and touched.isdisjoint(c.succs[v])):
                 continue
             o = old[match[v]]  # untouched: matched
             for w in c.succs[v]:
@@ -925,14 +957,15 @@ def _same_successors(now: list, before: list[int]) -> bool:
     return sorted(now) == sorted(before)
 
 
-def _rank_order_kept(new: list, old: list, match: list) -> bool:
-    """Within each mode, ``rgrad`` of the matched nodes is a strictly
-    increasing function of their old ``rgrad`` (what Algorithm 2's rescaling
-    does to kept nodes): then every comparison between two of them is the
-    old one.  Definition 1 compares ranks only along edges inside a mode."""
+def _rank_order_kept(new: list, old: list, match: list, touched: set[int]) -> bool:
+    """Within each mode, ``rgrad`` of the untouched (so matched) nodes is a
+    strictly increasing function of their old ``rgrad`` (what Algorithm 2's
+    rescaling does to kept nodes): then every comparison between two of them
+    is the old one.  Definition 1 compares ranks only along edges inside a
+    mode."""
     by_mode: dict[Any, list[tuple[int, int]]] = {}
     for v, u in enumerate(match):
-        if u is None:
+        if u is None or v in touched:
             continue
         a, b = old[u].rgrad, new[v].rgrad
         if type(a) is not int or type(b) is not int:

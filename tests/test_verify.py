@@ -133,6 +133,9 @@ MUTATIONS = {
     "mode skips a goal": ("counter.spc", COUNTER, lambda rs: rs[5].__setitem__(1, 0),
                           {"annotation-advance", "annotation-mode"}),
     "dangling successor": ("counter.spc", COUNTER, lambda rs: rs[8][4].append(42), {"edge"}),
+    "negative successor": ("counter.spc", COUNTER, lambda rs: rs[8][4].append(-1), {"edge"}),
+    "successor not an int": ("counter.spc", COUNTER, lambda rs: rs[8][4].append("0"), {"edge"}),
+    "fractional successor": ("counter.spc", COUNTER, lambda rs: rs[8][4].append(0.5), {"edge"}),
 }
 
 
