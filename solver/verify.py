@@ -758,9 +758,10 @@ def verify_local(
     What is re-checked (the same per-node and per-edge checks as ``verify``,
     shared code): nodes are matched to old nodes by their (state, mode) key
     (unique in both automata); a new node is *touched* if it is unmatched,
-    its state lies in N (or is one of the nodes of D above), it is listed in ``touched_nodes``, or it differs
-    from its old node in successor keys, initial flag, or ``rgrad == 0``,
-    or its old node was unreachable.  Then:
+    its state lies in N (or it is one of the nodes of D above), it is
+    listed in ``touched_nodes``, or it differs from its old node in
+    successor keys, initial flag, or ``rgrad == 0``, or its old node was
+    unreachable.  Then:
 
     - domains, env-move coverage / legality and Definition 1 item 1 on the
       touched nodes; item 2/3 on the edges out of touched nodes and on every
@@ -841,8 +842,8 @@ def verify_local(
     else:
         match = [get(k) for k in new_keys]
 
-    old_succs = [n.trans if _node_ids(n.trans, n_old) else [j for j in n.trans if isinstance(j, int) and 0 <= j < n_old]
-                 for n in old]
+    old_succs = [n.trans if _node_ids(n.trans, n_old)
+                 else [j for j in n.trans if isinstance(j, int) and 0 <= j < n_old] for n in old]
     old_reach: set[int] = {u for u, n in enumerate(old) if n.initial}
     stack = list(old_reach)
     while stack:
