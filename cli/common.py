@@ -132,3 +132,18 @@ reorder_option = click.option(
     help="CUDD variable reordering while compiling: auto (sift once, keep the order if the "
     "transition relations shrink 4x; default), on (dynamic reordering), off (declared order).",
 )
+
+
+def game_kind_error(spec, text: str, reach: bool) -> InputError | None:
+    """A reachability goal ``<> f`` is for ``rg`` only, ``[]<>`` goals for
+    the GR(1) commands; an empty SYSGOAL suits both."""
+    if spec.reach == reach or not spec.sys_goals:
+        return None
+    pos = spec.sys_goals[0].pos
+    if reach:
+        message = ("gr1patch rg solves reachability games: SYSGOAL must be one goal '<> f' "
+                   "(or empty), found a '[]<>' goal (GR(1): use gr1patch synth)")
+    else:
+        message = ("this is a reachability game (SYSGOAL: <> f): solve it with gr1patch rg; "
+                   "this command needs '[]<>' goals")
+    return InputError(message, spec.file, pos.line, pos.column, text)

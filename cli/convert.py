@@ -53,6 +53,12 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, 
     if recompute and spec_path is None:
         raise InputError("--recompute-annotation needs the specification: give it with --spec SPEC", name)
     spec = parse_spec_file(spec_path) if spec_path is not None else None
+    if recompute and spec.reach:
+        raise InputError(
+            "--recompute-annotation is for GR(1) strategies; this is a reachability game "
+            "(SYSGOAL: <> f), whose strategies gr1patch rg writes annotated",
+            spec.file, spec.sys_goals[0].pos.line, spec.sys_goals[0].pos.column,
+        )
     result = read_strategy(text, name, spec)
     if recompute:
         v0 = detect_format(text) == "aut" and _aut_version(text) == 0

@@ -57,6 +57,8 @@ cli.add_command(verify.verify)
 from . import synth  # noqa: E402
 cli.add_command(synth.realizable)
 cli.add_command(synth.synth)
+from . import rg  # noqa: E402
+cli.add_command(rg.rg)
 from . import patch  # noqa: E402
 cli.add_command(patch.patch)
 from . import bench  # noqa: E402

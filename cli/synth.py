@@ -16,6 +16,7 @@ from .common import (
     EXIT_OK,
     EXIT_UNREALIZABLE,
     bdd_option,
+    game_kind_error,
     reorder_option,
     guarded,
     init_option,
@@ -42,12 +43,18 @@ def log(verbose: bool, message: str) -> None:
         click.echo(f"gr1patch: {message}", err=True)
 
 
-def load_game(spec_path: str, init: InitMode, bdd: str | None, verbose: bool):
+def load_game(spec_path: str, init: InitMode, bdd: str | None, verbose: bool, reach: bool = False):
     """Parse, report warnings, compile, or take all three from the store of
-    compiled games (``compiler.store``); (spec, game)."""
+    compiled games (``compiler.store``); (spec, game).  The spec must be a
+    GR(1) game, or with ``reach`` a reachability game (``rg``)."""
     t0 = time.perf_counter()
     text, name = read_input(spec_path)
     spec, game, hit = load_or_compile(text, name, init=init, backend=bdd)
+    error = game_kind_error(spec, text, reach)
+    if error is not None:
+        # A traceback holding BDDs can outlive their CUDD manager.
+        del game
+        raise error
     for w in spec.warnings:
         click.echo(w.format(), err=True)
     t = time.perf_counter() - t0
@@ -72,16 +79,6 @@ def report_unrealizable(game, result) -> None:
             click.echo("  " + ", ".join(f"{k}={v}" for k, v in e.items()), err=True)
 
 
-def reject_reach(spec) -> None:
-    if spec.reach:
-        click.echo(
-            f"{spec.file}: error: this is a reachability game (SYSGOAL: <> f); "
-            "GR(1) commands need []<> goals",
-            err=True,
-        )
-        sys.exit(2)
-
-
 @click.command("realizable")
 @click.argument("spec_path", metavar="SPEC")
 @init_option
@@ -92,7 +89,6 @@ def reject_reach(spec) -> None:
 def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -> None:
     """Decide realizability of SPEC: prints Realizable. (exit 0) or Unrealizable. (exit 3)."""
     spec, game = load_game(spec_path, init, bdd, verbose)
-    reject_reach(spec)
     stats = Stats()
     t0 = time.perf_counter()
     result = decide(game, init, stats=stats)
@@ -122,7 +118,6 @@ def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str
     unrealizable (the losing initial valuations are listed on stderr).
     """
     spec, game = load_game(spec_path, init, bdd, verbose)
-    reject_reach(spec)
     stats = Stats()
     try:
         result = synthesize(game, init, stats=stats)

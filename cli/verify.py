@@ -10,9 +10,19 @@ import click
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_spec
 from gr1patch.solver.formats import annotation_unknown, detect_format, read_strategy
+from gr1patch.solver.reachability import is_reach_strategy
 from gr1patch.solver.verify import mark_initial, verify as verify_strategy
 
-from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, reorder_option, init_option, read_input
+from .common import (
+    EXIT_NEGATIVE,
+    EXIT_OK,
+    bdd_option,
+    game_kind_error,
+    guarded,
+    init_option,
+    read_input,
+    reorder_option,
+)
 
 
 @click.command("verify")
@@ -22,28 +32,34 @@ from .common import EXIT_NEGATIVE, EXIT_OK, bdd_option, guarded, reorder_option,
 @click.option("--no-annotation", "no_annotation", is_flag=True,
               help="Do not check the reach annotation (Definition 1); use for gr1c's "
                    "strategies, whose mode/rgrad follow another convention.")
+@click.option("--reach", is_flag=True,
+              help="Check it as a strategy of the reachability game (gr1patch rg); implied by "
+                   "SYSGOAL: <> f and by the JSON gr1patch rg writes, needed for an empty SYSGOAL "
+                   "read that way.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 @bdd_option
 @reorder_option
 @guarded
-def verify(spec_path: str, strategy_path: str, init, no_annotation: bool, as_json: bool,
+def verify(spec_path: str, strategy_path: str, init, no_annotation: bool, reach: bool, as_json: bool,
            bdd: str | None) -> None:
     """Check that STRATEGY (gr1c JSON or aut, ours or gr1c's) is a winning strategy for SPEC.
 
     Checks the variables and domains, initial coverage (--init), that every
     node answers every env move with a legal move, the reach annotation
     (Definition 1 of the paper; skip with --no-annotation), and the GR(1)
-    objective on the automaton graph.  Exit 0 if all hold, 1 with a report
+    objective on the automaton graph; for a reachability game, that every
+    play reaches the goal or keeps the environment from an env goal (a goal
+    node ends the play).  Exit 0 if all hold, 1 with a report
     of the violations otherwise, 2 on unreadable input.
     """
-    ok, output, note = _check(spec_path, strategy_path, init, not no_annotation, as_json, bdd)
+    ok, output, note = _check(spec_path, strategy_path, init, not no_annotation, reach, as_json, bdd)
     if note is not None:
         click.echo(f"note: {note}", err=True)
     click.echo(output)
     sys.exit(EXIT_OK if ok else EXIT_NEGATIVE)
 
 
-def _check(spec_path: str, strategy_path: str, init, annotation: bool, as_json: bool,
+def _check(spec_path: str, strategy_path: str, init, annotation: bool, reach: bool, as_json: bool,
            bdd: str | None) -> tuple[bool, str, str | None]:
     """(ok, text to print, note) -- in its own frame so that no BDD outlives
     the command in a traceback (CUDD complains when its manager goes first)."""
@@ -54,6 +70,10 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, as_json: 
     # not a reading error.  aut does not: it is read with the spec's.
     is_aut = bool(text.strip()) and detect_format(text) == "aut"
     strategy = read_strategy(text, name, spec if is_aut else None)
+    reach = reach or spec.reach or is_reach_strategy(strategy)
+    error = game_kind_error(spec, spec_text, reach)
+    if error is not None:
+        raise error
     game = compile_spec(spec, backend=bdd)
     note = None
     if is_aut and _aut_version(text) == 0:
@@ -65,7 +85,7 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, as_json: 
         unknown = ("the strategy carries no reach annotation (rgrad -1, unknown, on every node): "
                    "Definition 1 not checked (gr1patch convert --recompute-annotation --spec SPEC adds one)")
         note = unknown if note is None else f"{note}; {unknown}"
-    result = verify_strategy(game, strategy, init=init, annotation=annotation)
+    result = verify_strategy(game, strategy, init=init, annotation=annotation, reach=reach)
     if as_json:
         data = result.to_json(strategy)
         if note is not None:

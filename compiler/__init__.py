@@ -1,7 +1,7 @@
 """AST -> symbolic game (BDDs via dd): ``compile_spec`` and ``Game``."""
 
 from .bdd import BACKENDS, and_exists, backend_name, default_backend, new_manager
-from .game import Game, VarBits, compile_spec, conjoin
+from .game import Game, VarBits, compile_spec, conjoin, reach_game
 
 __all__ = [
     "BACKENDS",
@@ -13,4 +13,5 @@ __all__ = [
     "conjoin",
     "default_backend",
     "new_manager",
+    "reach_game",
 ]

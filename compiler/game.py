@@ -17,7 +17,7 @@ strings), folding ``&``/``|`` chains iteratively.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import reduce
 from typing import Any, Callable, Iterable, Iterator
 
@@ -442,3 +442,11 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
     )
     game.timings["compile"] = time.perf_counter() - t0
     return game
+
+
+def reach_game(game: Game) -> Game:
+    """``game`` read as a reachability game (gr1c's ``rg``): its one goal is
+    the set to reach, the ``<>`` goal or False when SYSGOAL is empty (where
+    ``compile_spec`` reads an empty SYSGOAL as GR(1)'s ``[]<> True``)."""
+    goal = game.sys_goals[0] if game.spec.sys_goals else game.bdd.false
+    return replace(game, sys_goals=[goal])

@@ -19,6 +19,8 @@ fixpoints over Python sets of state indices.
   ``nu Z. /\\_i mu Y. \\/_j nu X. (J_i^s & Pre(Z)) | Pre(Y) | (!J_j^e & Pre(X))``
   with no env goals read as one env goal ``True`` and no sys goals as one sys
   goal ``True`` (FORMATS.md, section 1).
+- ``reach_winning_set`` is the reachability game of gr1c's ``rg`` (reach the
+  ``<>`` goal once): the same row for one goal, without the outer ``nu Z``.
 
 Moves are enumerated per state by partial evaluation (substitute the current
 values, then split on one primed variable at a time and prune branches that
@@ -310,6 +312,31 @@ class ExplicitGame:
             if z_new == z:
                 return frozenset(z)
             z = z_new
+
+    def reach_winning_set(self) -> frozenset[int]:
+        """Reachability game (gr1c's ``rg``): mu Y. \\/_j nu X. f | Pre Y | (!J_j^e & Pre X).
+
+        ``f`` is the ``<>`` goal, or no state when SYSGOAL is empty (the
+        system must then leave the environment without a move, or keep it
+        from an env goal forever).
+        """
+        target = self.sys_goals[0] if self.spec.sys_goals else frozenset()
+        y: set[int] = set()
+        while True:
+            pre_y = self.pre(y)
+            y_new: set[int] = set()
+            for env_goal in self.env_goals:
+                not_je = self.all - env_goal
+                x = set(self.all)
+                while True:
+                    x_new = target | pre_y | (not_je & self.pre(x))
+                    if x_new == x:
+                        break
+                    x = x_new
+                y_new |= x
+            if y_new == y:
+                return frozenset(y)
+            y = y_new
 
     def winning_states(self) -> set[tuple[int, ...]]:
         """The winning set as state tuples."""

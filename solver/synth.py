@@ -134,7 +134,7 @@ def strategy_variables(game: Game) -> tuple[list, list]:
     return [decl(v) for v in game.env_vars], [decl(v) for v in game.sys_vars]
 
 
-def _initial_states(game: Game, real: Realizability, rank0: Ranking) -> list[tuple[int, ...]]:
+def initial_states(game: Game, real: Realizability, rank0: Ranking) -> list[tuple[int, ...]]:
     """The states of the initial nodes (mode 0), per the init interpretation."""
     bdd, z = game.bdd, real.win.z
     if real.init == InitMode.ALL_ENV_EXIST_SYS_INIT:
@@ -171,7 +171,7 @@ def synthesize(
     t1 = time.perf_counter()
     z = real.win.z
     ranks = [ranking(game, z, g, it) for g, it in zip(game.sys_goals, real.win.goals)]
-    strategy = build_automaton(game, ranks, _initial_states(game, real, ranks[0]))
+    strategy = build_automaton(game, ranks, initial_states(game, real, ranks[0]))
     strategy.extra["init"] = real.init.value
     timings["automaton"] = time.perf_counter() - t1
     return SynthesisResult(strategy, real, stats, timings)
@@ -217,7 +217,9 @@ def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int, env
     return moves & best
 
 
-def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, ...]]) -> Strategy:
+def build_automaton(
+    game: Game, ranks: list[Ranking], initial: list[tuple[int, ...]], reach: bool = False
+) -> Strategy:
     """Breadth-first construction from initial states (mode 0), least-rank moves.
 
     Per node, symbolically: the env moves (cofactor of ENVTRANS), the least
@@ -226,6 +228,8 @@ def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, .
     trick for smaller automata), then one sys move per env move (the
     lexicographically least sys bits); the successors are then enumerated
     at once.  Deterministic: it depends only on the game and ``initial``.
+    ``reach``: a reachability game (one goal), whose goal nodes end the
+    play and get no successors.
     """
     bdd = game.bdd
     false = bdd.false
@@ -260,6 +264,8 @@ def build_automaton(game: Game, ranks: list[Ranking], initial: list[tuple[int, .
             node = strategy.nodes[i]
             assign = game.state_assignment(node.state)
             mode = node.mode
+            if node.rgrad == 0 and reach:
+                continue
             if node.rgrad == 0:
                 mode = next_mode(game, bdd.cube(assign), node.mode)
             target = ranks[mode].upto_primed

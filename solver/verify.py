@@ -34,6 +34,15 @@
    "every infinite execution from an initial node visits goal i infinitely
    often or eventually avoids some env goal".
 
+``reach=True`` checks a strategy of a reachability game (gr1c's ``rg``,
+``solver.reachability``) instead: the one goal is the set to reach (False
+when SYSGOAL is empty), and a node whose state satisfies it ends the play,
+so it needs no successor, its edges (if any) only have to be legal, and
+nothing after it is examined: ``reachable`` stops there, and the objective
+then says every infinite execution from an initial node reaches the goal
+or eventually avoids some env goal.  The annotation rules are unchanged
+(rule 3, out of rgrad 0, says nothing with one goal).
+
 Loops run over automaton nodes and edges only, never over the state space.
 
 ``verify_local`` is the incremental variant used after a patch: the same
@@ -49,6 +58,7 @@ from typing import Any, Iterable
 
 import networkx as nx
 
+from gr1patch.compiler import reach_game
 from gr1patch.grammar.ast import InitMode
 
 from .automaton import Strategy
@@ -245,8 +255,10 @@ class _Checker:
     the nodes and edges a patch touched.  Both report into one VerifyResult.
     """
 
-    def __init__(self, game: Any, strategy: Strategy, init: InitMode, annotation: bool):
+    def __init__(self, game: Any, strategy: Strategy, init: InitMode, annotation: bool,
+                 reach: bool = False):
         self.game = game
+        self.reach = reach
         self.strategy = strategy
         self.nodes = strategy.nodes
         self.init = init
@@ -420,6 +432,7 @@ class _Checker:
                 continue
             node = nodes[i]
             a = self.assignment(i)
+            ended = self.reach and self.sat_sys(i)[0]
             allowed_env = bdd.let(a, game.env_trans)  # over env' bits
             sys_ok = bdd.let(a, game.sys_trans)  # over env', sys' bits
             legal = allowed_env & sys_ok
@@ -427,7 +440,7 @@ class _Checker:
             s = bdd.false
             for j in targets:
                 s |= self.primed_cube(j)
-            missing = allowed_env & ~bdd.exist(game.yp_bits, s)
+            missing = bdd.false if ended else allowed_env & ~bdd.exist(game.yp_bits, s)
             if missing != bdd.false:
                 env_names = [v.name for v in game.env_vars]
                 examples = []
@@ -522,13 +535,16 @@ class _Checker:
 
     # -- 5. the GR(1) objective on the automaton graph ----------------------
     def reachable(self) -> set[int]:
-        """Nodes reachable from the (well-formed) initial nodes."""
+        """Nodes reachable from the (well-formed) initial nodes (in a
+        reachability game, not through a goal node: the play ends there)."""
         reach: set[int] = set()
         stack = [i for i in self.initial_nodes()]
         reach.update(stack)
         good, succs = self.good, self.succs
         while stack:
             i = stack.pop()
+            if self.reach and self.sat_sys(i)[0]:
+                continue
             for j in succs[i]:
                 if good[j] and j not in reach:
                     reach.add(j)
@@ -601,10 +617,14 @@ def verify(
     strategy: Strategy,
     init: InitMode | str = InitMode.ALL_ENV_EXIST_SYS_INIT,
     annotation: bool = True,
+    reach: bool = False,
 ) -> VerifyResult:
-    """Check ``strategy`` against ``game`` (a compiled spec); see the module docstring."""
+    """Check ``strategy`` against ``game`` (a compiled spec); see the module
+    docstring.  ``reach``: as a strategy of the reachability game of ``game``."""
     init = InitMode(init) if not isinstance(init, InitMode) else init
-    c = _Checker(game, strategy, init, annotation)
+    if reach:
+        game = reach_game(game)
+    c = _Checker(game, strategy, init, annotation, reach)
     if not c.variables():
         return c.res  # states cannot be interpreted
     everything = range(len(strategy.nodes))

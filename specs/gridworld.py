@@ -44,7 +44,6 @@ import json
 import math
 import random
 import re
-import warnings
 from dataclasses import dataclass, field, replace
 from typing import Callable, Iterable, Optional
 
@@ -175,20 +174,7 @@ def solver_realizable(world: World) -> bool:
     from gr1patch.solver import realizable
 
     spec = parse_spec(world_spec(world), "<gridworld>")
-    result = realizable(compile_spec(spec), InitMode.ALL_ENV_EXIST_SYS_INIT)
-    # ``realizable`` returns a report whose ``realizable`` field is the answer.
-    return bool(getattr(result, "realizable", result))
-
-
-def _default_checker() -> Optional[Callable[[World], bool]]:
-    try:
-        import gr1patch.compiler  # noqa: F401
-        import gr1patch.grammar  # noqa: F401
-        from gr1patch.grammar import parse_spec  # noqa: F401
-        from gr1patch.solver import realizable  # noqa: F401
-    except ImportError:
-        return None
-    return solver_realizable
+    return realizable(compile_spec(spec), InitMode.ALL_ENV_EXIST_SYS_INIT).realizable
 
 
 def gridworld(
@@ -203,22 +189,13 @@ def gridworld(
     """A random realizable gridworld, deterministic per ``seed``.
 
     ``is_realizable(world) -> bool`` decides realizability; by default the
-    project's solver (imported lazily).  If the solver is not importable the
-    worlds are only pre-filtered with :func:`plausible` and a
-    ``RuntimeWarning`` says so.  Pass ``is_realizable=lambda w: True`` to
-    skip the check on purpose.  Raises ValueError for impossible parameters
+    project's solver (:func:`solver_realizable`).  Pass
+    ``is_realizable=lambda w: True`` to skip the check on purpose.  Raises ValueError for impossible parameters
     and RuntimeError when ``max_tries`` draws give no realizable world.
     """
     check_parameters(rows, cols, density)
     if is_realizable is None:
-        is_realizable = _default_checker()
-        if is_realizable is None:
-            warnings.warn(
-                "gr1patch.solver is not importable: gridworlds are not checked for realizability",
-                RuntimeWarning,
-                stacklevel=2,
-            )
-            is_realizable = lambda w: True  # noqa: E731
+        is_realizable = solver_realizable
     rng = random.Random(seed)
     cells = [(r, c) for r in range(rows) for c in range(cols)]
     nblocked = blocked_count(rows, cols, density)

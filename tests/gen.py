@@ -11,6 +11,8 @@ insertion does, or ``import tests.gen``).
   SYSTRANS, ENVINIT over env and SYSINIT over sys variables under the default
   interpretation, at most one of ENVINIT/SYSINIT under ONE_SIDE_INIT).
   Comparison constants range one beyond the domain on each side.
+- ``reach_specs(init)``: the same, made a reachability game (``<> f``, the
+  first sys goal, or no SYSGOAL).
 - ``spec_text(spec)``: the spec written as gr1c ``.spc`` text, every
   operator application parenthesised, so that ``parse_spec(spec_text(s))``
   means the same as ``s`` whatever the precedence rules.
@@ -23,6 +25,7 @@ insertion does, or ``import tests.gen``).
 
 from __future__ import annotations
 
+import dataclasses
 import random
 
 from hypothesis import strategies as st
@@ -175,6 +178,13 @@ def specs(draw, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT, max_states: in
     )
 
 
+def reach_specs(init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT, max_states: int = 64):
+    """A random small reachability game (gr1c's ``rg``): SYSGOAL ``<> f`` or empty."""
+    return specs(init, max_states).map(
+        lambda s: dataclasses.replace(s, sys_goals=s.sys_goals[:1], reach=bool(s.sys_goals))
+    )
+
+
 # -- printing -----------------------------------------------------------------
 
 
@@ -220,7 +230,7 @@ def spec_text(spec: Spec) -> str:
         f"ENVTRANS: {conj('[]', spec.env_trans)};",
         f"SYSTRANS: {conj('[]', spec.sys_trans)};",
         f"ENVGOAL: {conj('[]<>', spec.env_goals)};",
-        f"SYSGOAL: {conj('[]<>', spec.sys_goals)};",
+        f"SYSGOAL: {conj('<>' if spec.reach else '[]<>', spec.sys_goals)};",
     ]
     return "\n".join(lines) + "\n"
 

@@ -24,17 +24,6 @@ def small() -> Strategy:
     )
 
 
-def have_spec_parser() -> bool:
-    try:
-        from gr1patch.grammar import parse_spec_file  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-needs_parser = pytest.mark.skipif(not have_spec_parser(), reason="grammar.parse_spec_file not available")
-
-
 @pytest.fixture
 def files(tmp_path):
     (tmp_path / "s.json").write_text(write_json(small(), date=DATE))
@@ -76,7 +65,6 @@ def test_convert_aut_without_spec(files):
     assert not out.exists()
 
 
-@needs_parser
 def test_convert_aut_with_spec(files):
     out = files / "out.dot"
     r = run("convert", files / "s.aut", "-t", "dot", "--spec", files / "s.spc", "-o", out)
@@ -88,7 +76,6 @@ def test_convert_aut_with_spec(files):
     assert read_strategy(r.stdout, "out").nodes == small().nodes
 
 
-@needs_parser
 def test_convert_json_spec_mismatch(files):
     (files / "t.spc").write_text("ENV: x X_0_c [0,16];\nSYS: y;\n")
     r = run("convert", files / "s.json", "--spec", files / "t.spc", "-t", "dot")
@@ -96,7 +83,6 @@ def test_convert_json_spec_mismatch(files):
     assert 'ENV variable "X_0_c" has domain [0,17] in the strategy but [0,16]' in r.stderr
 
 
-@needs_parser
 def test_convert_bad_spec_exit_2(files):
     (files / "bad.spc").write_text("ENV: x X_0_c [0,17];\nSYS: y;\nSYSGOAL: []<> (y;\n")
     r = run("convert", files / "s.aut", "--spec", files / "bad.spc")

@@ -16,6 +16,7 @@ from gr1patch.grammar import parse_spec, parse_spec_file
 from gr1patch.grammar.ast import InitMode
 from gr1patch.solver import Unrealizable, realizable, synthesize, winning_set
 from gr1patch.solver.formats import read_strategy, write_aut, write_json
+from gr1patch.solver.reachability import synthesize_reach
 from gr1patch.solver.verify import verify
 
 CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus" / "gr1c"
@@ -169,11 +170,9 @@ def corpus_specs():
 @pytest.mark.parametrize("path", corpus_specs(), ids=lambda p: str(p.relative_to(CORPUS)))
 def test_corpus_spec_is_realizable_and_its_strategy_verifies(path, backend):
     spec = parse_spec_file(path)
-    if spec.reach:
-        pytest.skip("reachability game (gr1c rg)")
     game = compile_spec(spec, backend=backend)
-    result = synthesize(game)
-    check = verify(game, result.strategy)
+    result = (synthesize_reach if spec.reach else synthesize)(game)
+    check = verify(game, result.strategy, reach=spec.reach)
     assert check.ok, check.report(result.strategy)
     text = write_json(result.strategy)
     assert read_strategy(text, "s.json").nodes == result.strategy.nodes

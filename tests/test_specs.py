@@ -7,17 +7,19 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 
+from gr1patch.cli.main import cli
+from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
-from gr1patch.grammar.ast import Cmp, Nary, Not, walk
-from gr1patch.solver import explicit
+from gr1patch.grammar.ast import Cmp, InitMode, Nary, Not, walk
+from gr1patch.solver import explicit, realizable, synthesize
+from gr1patch.solver.fixpoint import winning_set
 from gr1patch.solver.automaton import Node, Strategy
 from gr1patch.specs import arbiter, example_path, lift
 from gr1patch.specs import gridworld as gw
 
 CORPUS = Path(__file__).resolve().parents[2] / "shared" / "corpus" / "gr1c"
-if not CORPUS.is_dir():
-    CORPUS = Path("/work/shared/corpus/gr1c")
 PPS = CORPUS / "PitPnuSaa2006"
+needs_corpus = pytest.mark.skipif(not PPS.is_dir(), reason="../shared/corpus is absent (a user's clone)")
 
 ANY = lambda w: True  # noqa: E731  (skip the realizability check)
 
@@ -26,19 +28,8 @@ def small_world(seed: int, rows: int = 4, cols: int = 8, density: float = 0.3) -
     return gw.gridworld(rows, cols, density, seed, is_realizable=ANY)
 
 
-def symbolic_realizable():
-    """gr1patch.solver.realizable on a spec text, or None when not available."""
-    try:
-        from gr1patch.compiler import compile_spec
-        from gr1patch.grammar.ast import InitMode
-        from gr1patch.solver import realizable
-    except ImportError:
-        return None
-    def check(text):
-        r = realizable(compile_spec(parse_spec(text, "<gw>")), InitMode.ALL_ENV_EXIST_SYS_INIT)
-        return bool(getattr(r, "realizable", r))
-
-    return check
+def symbolic_realizable(text: str) -> bool:
+    return realizable(compile_spec(parse_spec(text, "<gw>")), InitMode.ALL_ENV_EXIST_SYS_INIT).realizable
 
 
 # --------------------------------------------------------------- generation
@@ -286,21 +277,14 @@ def test_block_keep_realizable():
 
 
 def test_block_with_synthesized_strategy():
-    try:
-        from gr1patch.compiler import compile_spec
-        from gr1patch.solver import synthesize
-    except ImportError:
-        pytest.skip("gr1patch.solver.synthesize is not available yet")
-    check = symbolic_realizable()
     w = gw.gridworld(4, 20, 0.3, 11)
     text = gw.world_spec(w)
-    result = synthesize(compile_spec(parse_spec(text, "gw.spc")))
-    strat = getattr(result, "strategy", result)
+    strat = synthesize(compile_spec(parse_spec(text, "gw.spc"))).strategy
     visited = gw.visited_cells(strat)
     for s in range(3):
         b = gw.block(w, strat, s, spec_text=text, is_realizable=gw.solver_realizable)
         assert b.cell in visited
-        assert check(b.changed_spec_text)
+        assert symbolic_realizable(b.changed_spec_text)
 
 
 # -------------------------------------------------------------- realizability
@@ -316,12 +300,9 @@ def test_small_worlds_realizable_explicitly(seed):
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_paper_worlds_realizable(seed):
-    check = symbolic_realizable()
-    if check is None:
-        pytest.skip("gr1patch.solver.realizable is not available yet")
     for rows, d in [(4, 0.1), (4, 0.3), (4, 0.5), (6, 0.7)]:
         w = gw.gridworld(rows, 20, d, seed)
-        assert check(gw.world_spec(w))
+        assert symbolic_realizable(gw.world_spec(w))
 
 
 # ------------------------------------------------------------ arbiter, lift
@@ -334,6 +315,7 @@ def _strip_header(text: str) -> str:
     return "".join(lines)
 
 
+@needs_corpus
 @pytest.mark.parametrize("fn,n,name", [(arbiter, 2, "arbiter2.spc"), (lift, 3, "liftcon3.spc")])
 def test_families_match_corpus(fn, n, name):
     want_text = (PPS / name).read_text()
@@ -345,13 +327,9 @@ def test_families_match_corpus(fn, n, name):
     assert explicit.winning_states(got) == explicit.winning_states(want)
 
 
+@needs_corpus
 @pytest.mark.parametrize("fn,n,name", [(arbiter, 2, "arbiter2.spc"), (lift, 3, "liftcon3.spc")])
 def test_families_same_winning_set_symbolically(fn, n, name):
-    try:
-        from gr1patch.compiler import compile_spec
-        from gr1patch.solver.fixpoint import winning_set
-    except ImportError:
-        pytest.skip("symbolic solver not available yet")
     sets = []
     for text in (fn(n), (PPS / name).read_text()):
         game = compile_spec(parse_spec(text, name))
@@ -404,30 +382,22 @@ def test_bundled_example():
     assert _cells(changed.sys_trans[-1], gw.ROBOT_VARS, True) == [cmd.target]
     assert gw.parse_world(changed_text).robot_blocked == (cmd.target,)
     assert gw.edc_text(w, cmd.target, 1, 7) == edc
-    check = symbolic_realizable()
-    if check is not None:
-        assert check(text) and check(changed_text)
+    assert symbolic_realizable(text) and symbolic_realizable(changed_text)
 
 
 # ------------------------------------------------------------------------ CLI
 
 
-def _cli():
-    from gr1patch.cli.main import cli
-
-    return cli
-
-
 def test_cli_gridworld_new(tmp_path):
     runner = CliRunner()
-    r = runner.invoke(_cli(), ["gridworld", "new", "--seed", "7", "--no-check", "-o", str(tmp_path / "d")])
+    r = runner.invoke(cli, ["gridworld", "new", "--seed", "7", "--no-check", "-o", str(tmp_path / "d")])
     assert r.exit_code == 0, r.output
     text = (tmp_path / "d" / "gridworld.spc").read_text()
     assert text == gw.world_spec(gw.gridworld(4, 20, 0.3, 7, is_realizable=ANY))
-    r = runner.invoke(_cli(), ["gridworld", "new", "--rows", "3", "--cols", "5", "--density", "0",
+    r = runner.invoke(cli, ["gridworld", "new", "--rows", "3", "--cols", "5", "--density", "0",
                                "--no-check", "-o", str(tmp_path / "w.spc")])
     assert r.exit_code == 0 and (tmp_path / "w.spc").exists()
-    r = runner.invoke(_cli(), ["gridworld", "new", "--no-check"])
+    r = runner.invoke(cli, ["gridworld", "new", "--no-check"])
     assert r.exit_code == 0 and r.output.startswith("## Gridworld 4x20")
 
 
@@ -436,7 +406,7 @@ def test_cli_gridworld_new(tmp_path):
     [["--density", "1"], ["--density", "-0.5"], ["--rows", "1", "--cols", "3"], ["--rows", "0"]],
 )
 def test_cli_gridworld_bad_options(args):
-    r = CliRunner().invoke(_cli(), ["gridworld", "new", "--no-check", *args])
+    r = CliRunner().invoke(cli, ["gridworld", "new", "--no-check", *args])
     assert r.exit_code == 2
     assert "Error" in r.output
 
@@ -449,7 +419,7 @@ def test_cli_block(tmp_path):
     spc.write_text(gw.world_spec(w))
     strat = fake_strategy(w, _some_path(w))
     (tmp_path / "s.json").write_text(write_json(strat))
-    r = CliRunner().invoke(_cli(), ["gridworld", "block", str(spc), str(tmp_path / "s.json"),
+    r = CliRunner().invoke(cli, ["gridworld", "block", str(spc), str(tmp_path / "s.json"),
                                     "--seed", "3", "-o", str(tmp_path / "out")])
     assert r.exit_code == 0, r.output
     edc_text, changed, cell = gw.block(w, strat, 3, spec_text=spc.read_text())
@@ -459,15 +429,15 @@ def test_cli_block(tmp_path):
     # not a gridworld spec: exit 2 with a message
     other = tmp_path / "a.spc"
     other.write_text(arbiter(2))
-    r = CliRunner().invoke(_cli(), ["gridworld", "block", str(other), str(tmp_path / "s.json")])
+    r = CliRunner().invoke(cli, ["gridworld", "block", str(other), str(tmp_path / "s.json")])
     assert r.exit_code == 2
 
 
 def test_cli_family(tmp_path):
     runner = CliRunner()
-    r = runner.invoke(_cli(), ["family", "arbiter", "3", "-o", str(tmp_path / "a.spc")])
+    r = runner.invoke(cli, ["family", "arbiter", "3", "-o", str(tmp_path / "a.spc")])
     assert r.exit_code == 0 and (tmp_path / "a.spc").read_text() == arbiter(3)
-    r = runner.invoke(_cli(), ["family", "lift", "4"])
+    r = runner.invoke(cli, ["family", "lift", "4"])
     assert r.exit_code == 0 and r.output == lift(4)
-    r = runner.invoke(_cli(), ["family", "lift", "1"])
+    r = runner.invoke(cli, ["family", "lift", "1"])
     assert r.exit_code == 2
