@@ -291,24 +291,7 @@ class ExplicitGame:
             pre_z = self.pre(z)
             z_new = set(self.all)
             for goal in self.sys_goals:
-                start = goal & pre_z
-                y: set[int] = set()
-                while True:
-                    pre_y = self.pre(y)
-                    y_new: set[int] = set()
-                    for env_goal in self.env_goals:
-                        not_je = self.all - env_goal
-                        x = set(self.all)
-                        while True:
-                            x_new = start | pre_y | (not_je & self.pre(x))
-                            if x_new == x:
-                                break
-                            x = x_new
-                        y_new |= x
-                    if y_new == y:
-                        break
-                    y = y_new
-                z_new &= y
+                z_new &= self._reach(goal & pre_z)
             if z_new == z:
                 return frozenset(z)
             z = z_new
@@ -320,7 +303,10 @@ class ExplicitGame:
         system must then leave the environment without a move, or keep it
         from an env goal forever).
         """
-        target = self.sys_goals[0] if self.spec.sys_goals else frozenset()
+        return frozenset(self._reach(self.sys_goals[0] if self.spec.sys_goals else frozenset()))
+
+    def _reach(self, target) -> set[int]:
+        """mu Y. \\/_j nu X. target | Pre Y | (!J_j^e & Pre X)."""
         y: set[int] = set()
         while True:
             pre_y = self.pre(y)
@@ -335,7 +321,7 @@ class ExplicitGame:
                     x = x_new
                 y_new |= x
             if y_new == y:
-                return frozenset(y)
+                return y
             y = y_new
 
     def winning_states(self) -> set[tuple[int, ...]]:

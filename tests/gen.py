@@ -13,6 +13,7 @@ insertion does, or ``import tests.gen``).
   Comparison constants range one beyond the domain on each side.
 - ``reach_specs(init)``: the same, made a reachability game (``<> f``, the
   first sys goal, or no SYSGOAL).
+- ``init_and_spec(reach=False)``: a random init interpretation with such a spec.
 - ``spec_text(spec)``: the spec written as gr1c ``.spc`` text, every
   operator application parenthesised, so that ``parse_spec(spec_text(s))``
   means the same as ``s`` whatever the precedence rules.
@@ -183,6 +184,14 @@ def reach_specs(init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT, max_states: in
     return specs(init, max_states).map(
         lambda s: dataclasses.replace(s, sys_goals=s.sys_goals[:1], reach=bool(s.sys_goals))
     )
+
+
+@st.composite
+def init_and_spec(draw, reach: bool = False) -> tuple[InitMode, Spec]:
+    """(init, spec): an init interpretation and a spec valid under it
+    (with ``reach``, a reachability game)."""
+    init = draw(st.sampled_from(list(InitMode)))
+    return init, draw((reach_specs if reach else specs)(init))
 
 
 # -- printing -----------------------------------------------------------------

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gen import spec_text, specs
+from gen import init_and_spec, spec_text, specs
 from gr1patch.grammar import InitMode, parse_spec
 from gr1patch.grammar.ast import Binary, Cmp, Nary, Not, Spec, Var, Variable
 from gr1patch.solver.explicit import ExplicitGame, compile_formula, evaluate, models, realizable
@@ -149,12 +149,6 @@ def symbolic_realizable(game, init) -> bool:
 def test_winning_set_matches_explicit(spec):
     game = compile_spec(spec)
     assert symbolic_winning(game) == ExplicitGame(spec).winning_states()
-
-
-@st.composite
-def init_and_spec(draw):
-    init = draw(st.sampled_from(list(InitMode)))
-    return init, draw(specs(init))
 
 
 @SETTINGS

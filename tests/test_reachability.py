@@ -10,9 +10,8 @@ from pathlib import Path
 import pytest
 from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
-from gen import reach_specs, spec_text
+from gen import init_and_spec, spec_text
 from gr1patch.cli.main import cli
 from gr1patch.compiler import compile_spec, reach_game
 from gr1patch.grammar import InitMode, parse_spec, parse_spec_file
@@ -187,14 +186,8 @@ def test_explicit_solver_on_the_small_games(text, verdict):
 SETTINGS = settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-@st.composite
-def init_and_reach_spec(draw):
-    init = draw(st.sampled_from(list(InitMode)))
-    return init, draw(reach_specs(init))
-
-
 @SETTINGS
-@given(init_and_reach_spec())
+@given(init_and_spec(reach=True))
 def test_winning_set_verdict_and_strategy_match_explicit(case):
     init, spec = case
     assert parse_spec(spec_text(spec), "g.spc", init=init) == spec
@@ -211,7 +204,7 @@ def test_winning_set_verdict_and_strategy_match_explicit(case):
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(init_and_reach_spec())
+@given(init_and_spec(reach=True))
 def test_autoref_agrees(case):
     init, spec = case
     game = compile_spec(spec, backend="autoref")

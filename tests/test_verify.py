@@ -14,7 +14,7 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gen import specs
+from gen import init_and_spec
 from gr1patch.cli.main import cli
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import InitMode, parse_spec
@@ -321,12 +321,6 @@ def test_synthesized_with_env_dead_ends(backend):
     s = synthesize_or_none(g, InitMode.ALL_ENV_EXIST_SYS_INIT)
     assert s is not None
     assert verify(g, s).ok
-
-
-@st.composite
-def init_and_spec(draw):
-    init = draw(st.sampled_from(list(InitMode)))
-    return init, draw(specs(init))
 
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
