@@ -6,6 +6,7 @@ import functools
 import os
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Callable
 
@@ -147,3 +148,45 @@ def game_kind_error(spec, text: str, reach: bool) -> InputError | None:
         message = ("this is a reachability game (SYSGOAL: <> f): solve it with gr1patch rg; "
                    "this command needs '[]<>' goals")
     return InputError(message, spec.file, pos.line, pos.column, text)
+
+
+class Progress:
+    """A status line on stderr for long work, only when stderr is a terminal.
+
+    Called with a message maker (``fixpoint.Stats.progress``); draws
+    nothing in the first second (quick commands stay quiet), then redraws
+    in place at most four times a second.  Use it as a context manager:
+    leaving clears the line, so that what follows (``-v`` logs, errors)
+    starts clean.
+    """
+
+    DELAY = 1.0
+    INTERVAL = 0.25
+
+    def __init__(self, stream=None, clock: Callable[[], float] = time.monotonic):
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.clock = clock
+        self.start = clock()
+        self.last = None
+        self.drawn = False
+
+    def __call__(self, message: Callable[[], str]) -> None:
+        if not self.enabled:
+            return
+        now = self.clock()
+        if now - self.start < self.DELAY or (self.last is not None and now - self.last < self.INTERVAL):
+            return
+        self.last = now
+        self.stream.write(f"\rgr1patch: {message()} ({now - self.start:.0f} s)\033[K")
+        self.stream.flush()
+        self.drawn = True
+
+    def __enter__(self) -> "Progress":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.drawn:
+            self.stream.write("\r\033[K")
+            self.stream.flush()
+            self.drawn = False

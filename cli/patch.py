@@ -25,7 +25,16 @@ from gr1patch.solver.patch import PatchError, patch as patch_strategy
 from gr1patch.solver.synth import Unrealizable, synthesize
 from gr1patch.solver.verify import mark_initial, verify, verify_local
 
-from .common import EXIT_NEGATIVE, bdd_option, guarded, reorder_option, init_option, read_input, write_output
+from .common import (
+    EXIT_NEGATIVE,
+    Progress,
+    bdd_option,
+    guarded,
+    init_option,
+    read_input,
+    reorder_option,
+    write_output,
+)
 from .synth import format_option, load_game, log, verbose_option
 from .verify import _aut_version
 
@@ -131,7 +140,8 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
     t2 = time.perf_counter()
     outcome = None
     if check_mode == "full":
-        outcome = verify(changed, result, init=init)
+        with Progress() as progress:
+            outcome = verify(changed, result, init=init, progress=progress)
     elif check_mode == "incremental":
         region = neighbourhood_bdd(game, changes) & game.care
         outcome = verify_local(changed, strategy, result, region, init=init, original_game=game)
@@ -185,7 +195,8 @@ def _definition1_strategy(game, strategy, name: str, spec_file: str, init: InitM
     if convention != ANNOTATION_GR1C and not unknown:
         if no_verify:
             return strategy
-        full = verify(game, strategy, init=init)
+        with Progress() as progress:
+            full = verify(game, strategy, init=init, progress=progress)
         if full.ok:
             return strategy
         if convention is not None:  # our own JSON claims Definition 1: a broken one is refused
@@ -193,7 +204,8 @@ def _definition1_strategy(game, strategy, name: str, spec_file: str, init: InitM
                        err=True)
             click.echo(full.report(strategy), err=True)
             return None
-    plain = verify(game, strategy, init=init, annotation=False)
+    with Progress() as progress:
+        plain = verify(game, strategy, init=init, annotation=False, progress=progress)
     if not plain.ok:
         click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec_file}:", err=True)
         click.echo((full or plain).report(strategy), err=True)

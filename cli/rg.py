@@ -12,7 +12,16 @@ from gr1patch.solver import Stats, Unrealizable
 from gr1patch.solver.formats import WRITERS
 from gr1patch.solver.reachability import realizable_reach, synthesize_reach
 
-from .common import EXIT_OK, EXIT_UNREALIZABLE, bdd_option, guarded, init_option, reorder_option, write_output
+from .common import (
+    EXIT_OK,
+    EXIT_UNREALIZABLE,
+    Progress,
+    bdd_option,
+    guarded,
+    init_option,
+    reorder_option,
+    write_output,
+)
 from .synth import format_option, load_game, log, report_unrealizable, verbose_option
 
 
@@ -47,15 +56,18 @@ def _run(spec_path: str, fmt: str, output: str | None, only_decide: bool, init: 
     no BDD outlives the command in a traceback (CUDD complains when its
     manager is collected before its nodes)."""
     spec, game = load_game(spec_path, init, bdd, verbose, reach=True)
-    stats = Stats()
     synthesis = None
     if only_decide:
         t0 = time.perf_counter()
-        result = realizable_reach(game, init, stats)
+        with Progress() as progress:
+            stats = Stats(progress=progress)
+            result = realizable_reach(game, init, stats)
         log(verbose, f"winning set {time.perf_counter() - t0:.3f} s; {stats.summary()}")
     else:
         try:
-            synthesis = synthesize_reach(game, init, stats)
+            with Progress() as progress:
+                stats = Stats(progress=progress)
+                synthesis = synthesize_reach(game, init, stats)
         except Unrealizable as e:
             log(verbose, stats.summary())
             result = e.result

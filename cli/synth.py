@@ -15,6 +15,7 @@ from gr1patch.solver.formats import WRITERS
 from .common import (
     EXIT_OK,
     EXIT_UNREALIZABLE,
+    Progress,
     bdd_option,
     game_kind_error,
     reorder_option,
@@ -89,9 +90,10 @@ def report_unrealizable(game, result) -> None:
 def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -> None:
     """Decide realizability of SPEC: prints Realizable. (exit 0) or Unrealizable. (exit 3)."""
     spec, game = load_game(spec_path, init, bdd, verbose)
-    stats = Stats()
     t0 = time.perf_counter()
-    result = decide(game, init, stats=stats)
+    with Progress() as progress:
+        stats = Stats(progress=progress)
+        result = decide(game, init, stats=stats)
     log(verbose, f"winning set {time.perf_counter() - t0:.3f} s; {stats.summary()}")
     for w in result.warnings:
         click.echo(f"{spec.file}: warning: {w}", err=True)
@@ -118,9 +120,10 @@ def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str
     unrealizable (the losing initial valuations are listed on stderr).
     """
     spec, game = load_game(spec_path, init, bdd, verbose)
-    stats = Stats()
     try:
-        result = synthesize(game, init, stats=stats)
+        with Progress() as progress:
+            stats = Stats(progress=progress)
+            result = synthesize(game, init, stats=stats)
     except Unrealizable as e:
         log(verbose, stats.summary())
         report_unrealizable(game, e.result)

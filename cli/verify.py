@@ -16,6 +16,7 @@ from gr1patch.solver.verify import mark_initial, verify as verify_strategy
 from .common import (
     EXIT_NEGATIVE,
     EXIT_OK,
+    Progress,
     bdd_option,
     game_kind_error,
     guarded,
@@ -85,7 +86,9 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, reach: bo
         unknown = ("the strategy carries no reach annotation (rgrad -1, unknown, on every node): "
                    "Definition 1 not checked (gr1patch convert --recompute-annotation --spec SPEC adds one)")
         note = unknown if note is None else f"{note}; {unknown}"
-    result = verify_strategy(game, strategy, init=init, annotation=annotation, reach=reach)
+    with Progress() as progress:
+        result = verify_strategy(game, strategy, init=init, annotation=annotation, reach=reach,
+                                 progress=progress)
     if as_json:
         data = result.to_json(strategy)
         if note is not None:

@@ -447,6 +447,9 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
 def reach_game(game: Game) -> Game:
     """``game`` read as a reachability game (gr1c's ``rg``): its one goal is
     the set to reach, the ``<>`` goal or False when SYSGOAL is empty (where
-    ``compile_spec`` reads an empty SYSGOAL as GR(1)'s ``[]<> True``)."""
+    ``compile_spec`` reads an empty SYSGOAL as GR(1)'s ``[]<> True``).
+    ValueError for ``[]<>`` goals: that is a GR(1) game."""
+    if game.spec.sys_goals and not game.spec.reach:
+        raise ValueError(f"{game.spec.file}: SYSGOAL has '[]<>' goals: a GR(1) game, not a reachability game")
     goal = game.sys_goals[0] if game.spec.sys_goals else game.bdd.false
     return replace(game, sys_goals=[goal])

@@ -21,13 +21,18 @@ from gr1patch.compiler import Game, and_exists
 
 @dataclass
 class Stats:
-    """Counters for ``-v``: Pre calls and their time, fixpoint iterations."""
+    """Counters for ``-v``: Pre calls and their time, fixpoint iterations.
+
+    ``progress``, if set, is called once per Y iteration with ``summary``
+    (a message maker, evaluated only when shown: cli.common.Progress).
+    """
 
     pre_calls: int = 0
     pre_time: float = 0.0
     z_iterations: int = 0
     y_iterations: int = 0
     x_iterations: int = 0
+    progress: Callable[[Callable[[], str]], None] | None = field(default=None, repr=False, compare=False)
 
     def summary(self) -> str:
         return (
@@ -114,6 +119,8 @@ def reach_iterates(
     while True:
         if stats is not None:
             stats.y_iterations += 1
+            if stats.progress is not None:
+                stats.progress(stats.summary)
         progress = pre_of(y)
         live = target | (progress if region is None else progress & region)
         xs = []

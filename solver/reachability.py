@@ -86,7 +86,9 @@ def synthesize_reach(
         raise Unrealizable(real)
     t1 = time.perf_counter()
     ranks = [ranking(rgame, real.win.z, rgame.sys_goals[0], real.win.goals[0])]
-    strategy = build_automaton(rgame, ranks, initial_states(rgame, real, ranks[0]), reach=True)
+    strategy = build_automaton(
+        rgame, ranks, initial_states(rgame, real, ranks[0]), reach=True, progress=stats.progress
+    )
     strategy.extra["init"] = real.init.value
     strategy.extra["game"] = GAME
     strategy.extra["annotation_rule"] = ANNOTATION

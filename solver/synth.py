@@ -171,7 +171,7 @@ def synthesize(
     t1 = time.perf_counter()
     z = real.win.z
     ranks = [ranking(game, z, g, it) for g, it in zip(game.sys_goals, real.win.goals)]
-    strategy = build_automaton(game, ranks, initial_states(game, real, ranks[0]))
+    strategy = build_automaton(game, ranks, initial_states(game, real, ranks[0]), progress=stats.progress)
     strategy.extra["init"] = real.init.value
     timings["automaton"] = time.perf_counter() - t1
     return SynthesisResult(strategy, real, stats, timings)
@@ -218,7 +218,11 @@ def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int, env
 
 
 def build_automaton(
-    game: Game, ranks: list[Ranking], initial: list[tuple[int, ...]], reach: bool = False
+    game: Game,
+    ranks: list[Ranking],
+    initial: list[tuple[int, ...]],
+    reach: bool = False,
+    progress: Callable[[Callable[[], str]], None] | None = None,
 ) -> Strategy:
     """Breadth-first construction from initial states (mode 0), least-rank moves.
 
@@ -229,7 +233,8 @@ def build_automaton(
     lexicographically least sys bits); the successors are then enumerated
     at once.  Deterministic: it depends only on the game and ``initial``.
     ``reach``: a reachability game (one goal), whose goal nodes end the
-    play and get no successors.
+    play and get no successors.  ``progress`` (see ``Stats``) is called
+    every 64 nodes.
     """
     bdd = game.bdd
     false = bdd.false
@@ -259,8 +264,13 @@ def build_automaton(
         for s in initial:
             strategy.nodes[node_for(s, 0)].initial = True
 
+        def status() -> str:
+            return f"automaton: {len(strategy.nodes)} nodes, {len(queue)} to expand"
+
         while queue:
             i = queue.popleft()
+            if progress is not None and i % 64 == 0:
+                progress(status)
             node = strategy.nodes[i]
             assign = game.state_assignment(node.state)
             mode = node.mode

@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import operator
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 import networkx as nx
 
@@ -256,9 +256,10 @@ class _Checker:
     """
 
     def __init__(self, game: Any, strategy: Strategy, init: InitMode, annotation: bool,
-                 reach: bool = False):
+                 reach: bool = False, progress: Callable[[Callable[[], str]], None] | None = None):
         self.game = game
         self.reach = reach
+        self.progress = progress
         self.strategy = strategy
         self.nodes = strategy.nodes
         self.init = init
@@ -427,7 +428,10 @@ class _Checker:
         res, game, nodes, named = self.res, self.game, self.nodes, self.named
         bdd = game.bdd
         res.checks.append("strategy")
+        progress, n = self.progress, len(nodes)
         for i in which:
+            if progress is not None and i % 256 == 0:
+                progress(lambda: f"verify: moves of node {i} of {n}")
             if not self.good[i]:
                 continue
             node = nodes[i]
@@ -618,13 +622,16 @@ def verify(
     init: InitMode | str = InitMode.ALL_ENV_EXIST_SYS_INIT,
     annotation: bool = True,
     reach: bool = False,
+    progress: Callable[[Callable[[], str]], None] | None = None,
 ) -> VerifyResult:
     """Check ``strategy`` against ``game`` (a compiled spec); see the module
-    docstring.  ``reach``: as a strategy of the reachability game of ``game``."""
+    docstring.  ``reach``: as a strategy of the reachability game of
+    ``game``.  ``progress`` (see ``fixpoint.Stats``): called every 256
+    nodes while checking their moves, the costly part."""
     init = InitMode(init) if not isinstance(init, InitMode) else init
     if reach:
         game = reach_game(game)
-    c = _Checker(game, strategy, init, annotation, reach)
+    c = _Checker(game, strategy, init, annotation, reach, progress)
     if not c.variables():
         return c.res  # states cannot be interpreted
     everything = range(len(strategy.nodes))

@@ -117,6 +117,11 @@ def test_reach_game_of_an_empty_sysgoal_is_false():
     assert reach_game(game).sys_goals == [game.bdd.false]
 
 
+def test_a_gr1_game_is_no_reachability_game():
+    with pytest.raises(ValueError, match="GR\\(1\\) game"):
+        reach_game(game_of(TRIVIAL_REACH.replace("<>y", "[]<>y")))
+
+
 # -- verify, reach mode -------------------------------------------------------
 
 
@@ -290,6 +295,9 @@ def test_each_command_refuses_the_other_kind_of_game_naming_the_goal(files):
         assert "reach.spc:9:11: error:" in r.output and "gr1patch rg" in r.output
     r = run(["verify", "--reach", files / "gr1.spc", files / "gr1.spc"])
     assert r.exit_code == 2
+    assert run(["rg", files / "nogoal.spc", "-o", files / "s.json"]).exit_code == 0
+    r = run(["verify", files / "gr1.spc", files / "s.json"])  # the JSON says "reachability"
+    assert r.exit_code == 2 and "gr1.spc:9:" in r.output
 
 
 def test_patch_and_recompute_refuse_a_reachability_game(files):

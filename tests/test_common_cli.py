@@ -1,0 +1,84 @@
+"""``cli.common.Progress``: the status line of long work, and the solver hooks it reads."""
+
+from __future__ import annotations
+
+import io
+
+from gr1patch.cli.common import Progress
+from gr1patch.compiler import compile_spec
+from gr1patch.grammar import parse_spec, parse_spec_file
+from gr1patch.solver import Stats, synthesize
+from gr1patch.solver.formats import write_json
+from gr1patch.solver.reachability import synthesize_reach
+from gr1patch.specs import example_path
+from gr1patch.solver.verify import verify
+
+
+class Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+class Clock:
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_quiet_for_a_second_then_at_most_four_times_a_second_then_cleared():
+    out, clock = Terminal(), Clock()
+    calls = []
+
+    def message():
+        calls.append(clock.now)
+        return f"step at {clock.now}"
+
+    with Progress(out, clock) as p:
+        for t in (0.2, 0.9, 1.1, 1.2, 1.34, 1.36, 5.0):
+            clock.now = t
+            p(message)
+    assert calls == [1.1, 1.36, 5.0]  # messages are made only when shown
+    text = out.getvalue()
+    assert text.count("\r") == 4 and text.endswith("\r\033[K")
+    assert "gr1patch: step at 5.0 (5 s)\033[K" in text
+
+
+def test_nothing_but_on_a_terminal():
+    out, clock = io.StringIO(), Clock()
+    with Progress(out, clock) as p:
+        clock.now = 10.0
+        p(lambda: "never")
+    assert out.getvalue() == ""
+
+
+def test_a_quick_command_leaves_no_trace():
+    out = Terminal()
+    with Progress(out, Clock()) as p:
+        p(lambda: "too early")
+    assert out.getvalue() == ""
+
+
+def test_solver_and_verify_report_to_the_hook_without_changing_the_result():
+    game = compile_spec(parse_spec_file(example_path("gridworld.spc")))
+    seen: list[str] = []
+    hook = lambda message: seen.append(message())  # noqa: E731
+    with_hook = synthesize(game, stats=Stats(progress=hook)).strategy
+    assert any(m.startswith("Z iterations") for m in seen)
+    assert any(m.startswith("automaton: ") for m in seen) == (len(with_hook.nodes) > 64)
+    date = "2026-01-01 00:00:00"
+    assert write_json(with_hook, date=date) == write_json(synthesize(game).strategy, date=date)
+    seen.clear()
+    assert verify(game, with_hook, progress=hook).ok
+    assert seen and all(m.startswith("verify: moves of node ") for m in seen)
+
+
+def test_reachability_synthesis_reports_too():
+    text = example_path("gridworld.spc").read_text()
+    first_goal = text[text.index("SYSGOAL:"):].split("\n&")[0].replace("[]<>", "<>") + ";\n"
+    text = text[:text.index("SYSGOAL:")] + first_goal  # reach the first goal once
+    game = compile_spec(parse_spec(text, "reach.spc"))
+    seen: list[str] = []
+    s = synthesize_reach(game, stats=Stats(progress=lambda m: seen.append(m()))).strategy
+    assert seen and verify(game, s, reach=True).ok
