@@ -1,8 +1,8 @@
 """``gr1patch bench synth``: realizability and synthesis times, nodes, peak memory.
 
-Instances: every GR(1) spec of the gr1c corpus (reachability games are
-skipped; the corpus is ``../shared/corpus/gr1c`` beside the checkout, or
-``--corpus DIR``; skipped when absent) and the arbiter / lift families of
+Instances: every spec of the gr1c corpus (reachability games solved as
+``gr1patch rg`` does, noted "rg"; the corpus is ``../shared/corpus/gr1c``
+beside the checkout, or ``--corpus DIR``; skipped when absent) and the arbiter / lift families of
 Piterman, Pnueli and Sa'ar for N = 4..max_n.  A family stops at its first
 instance that exceeds the time limit.
 
@@ -73,7 +73,7 @@ def default_corpus() -> Optional[Path]:
 
 
 def corpus_specs(corpus: Optional[Path]) -> list[Path]:
-    """The corpus's GR(1) specs, sorted (reachability games are dropped later, by the child)."""
+    """The corpus's specs, sorted."""
     if corpus is None or not Path(corpus).is_dir():
         return []
     return sorted(Path(corpus).rglob("*.spc"))
@@ -93,6 +93,7 @@ def measure(kind: str, arg: str, verify_strategy: bool = False,
     from gr1patch.grammar import parse_spec
 
     from .fixpoint import Stats
+    from .reachability import realizable_reach, synthesize_reach
     from .realizability import realizable
     from .synth import synthesize
 
@@ -105,12 +106,12 @@ def measure(kind: str, arg: str, verify_strategy: bool = False,
     out: dict = {"instance": name}
     t0 = time.perf_counter()
     spec = parse_spec(text, name)
-    if spec.reach:
-        return {**out, "verdict": "skipped", "note": "reachability game"}
     game = compile_spec(spec)
     t1 = time.perf_counter()
     stats = Stats()
-    real = realizable(game, stats=stats)  # default init semantics
+    if spec.reach:
+        out["note"] = "rg"
+    real = (realizable_reach if spec.reach else realizable)(game, stats=stats)  # default init semantics
     t2 = time.perf_counter()
     out.update(compile_s=t1 - t0, realizability_s=t2 - t1)
     if not real.realizable:
@@ -119,7 +120,7 @@ def measure(kind: str, arg: str, verify_strategy: bool = False,
         out["verdict"] = "realizable"
         if partial is not None:
             partial({**out, "note": "synthesis not finished", **_usage()})
-        result = synthesize(game, stats=stats, real=real)
+        result = (synthesize_reach if spec.reach else synthesize)(game, stats=stats, real=real)
         out["synthesis_s"] = time.perf_counter() - t2
         out["nodes"] = len(result.strategy.nodes)
         if verify_strategy:
@@ -127,7 +128,7 @@ def measure(kind: str, arg: str, verify_strategy: bool = False,
 
             if partial is not None:
                 partial({**out, "note": "verification not finished", **_usage()})
-            out["verified"] = "yes" if verify(game, result.strategy).ok else "NO"
+            out["verified"] = "yes" if verify(game, result.strategy, reach=spec.reach).ok else "NO"
     out.update(_usage())
     return out
 

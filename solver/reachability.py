@@ -74,13 +74,17 @@ def synthesize_reach(
     game: Game,
     init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
     stats: Stats | None = None,
+    real: Realizability | None = None,
 ) -> SynthesisResult:
-    """A winning strategy of the reachability game, goal nodes terminal; raises Unrealizable."""
+    """A winning strategy of the reachability game, goal nodes terminal;
+    raises Unrealizable.  ``real``: the verdict of ``realizable_reach``, if
+    already decided."""
     stats = stats if stats is not None else Stats()
     rgame = reach_game(game)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
-    real = realizable(rgame, init, win=reach_winning_set(rgame, stats))
+    if real is None:
+        real = realizable(rgame, init, win=reach_winning_set(rgame, stats))
     timings["winning set"] = time.perf_counter() - t0
     if not real.realizable:
         raise Unrealizable(real)

@@ -45,3 +45,10 @@ def test_format_table_marks_missing_values():
     text = bench_synth.format_table(rows)
     assert "1,234" in text and "over 1 s" in text
     assert text.splitlines()[2].split()[:3] == ["a.spc", "timeout", "-"]
+
+
+def test_a_reachability_game_is_measured_as_rg_solves_it(tmp_path):
+    spec = tmp_path / "reach.spc"
+    spec.write_text("ENV: x;\nSYS: y;\nSYSINIT: !y;\nSYSGOAL: <>y;\n")
+    row = bench_synth.measure("file", str(spec), verify_strategy=True)
+    assert (row["verdict"], row["note"], row["nodes"], row["verified"]) == ("realizable", "rg", 4, "yes")
