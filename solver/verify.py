@@ -564,6 +564,8 @@ class _Checker:
         n_env = len(self.game.env_goals)
         examined = 0
         for goal in range(self.n_goals):
+            if self.progress is not None:
+                self.progress(lambda: f"verify: cycles avoiding sys goal {goal} ({goal + 1} of {self.n_goals})")
             at_goal = self._sys_tables[goal]
 
             def free(v: int) -> bool:
@@ -627,7 +629,7 @@ def verify(
     """Check ``strategy`` against ``game`` (a compiled spec); see the module
     docstring.  ``reach``: as a strategy of the reachability game of
     ``game``.  ``progress`` (see ``fixpoint.Stats``): called every 256
-    nodes while checking their moves, the costly part."""
+    nodes while checking their moves, and per goal of the objective."""
     init = InitMode(init) if not isinstance(init, InitMode) else init
     if reach:
         game = reach_game(game)

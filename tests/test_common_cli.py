@@ -71,7 +71,8 @@ def test_solver_and_verify_report_to_the_hook_without_changing_the_result():
     assert write_json(with_hook, date=date) == write_json(synthesize(game).strategy, date=date)
     seen.clear()
     assert verify(game, with_hook, progress=hook).ok
-    assert seen and all(m.startswith("verify: moves of node ") for m in seen)
+    assert any(m.startswith("verify: moves of node ") for m in seen)
+    assert any(m.startswith("verify: cycles avoiding sys goal ") for m in seen)
 
 
 def test_reachability_synthesis_reports_too():
