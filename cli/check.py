@@ -68,7 +68,7 @@ def summary_text(spec: Spec) -> str:
     elif spec.sys_goals:
         sysgoal = _plural(len(spec.sys_goals), "goal")
     else:
-        sysgoal = "0 goals (one goal []<>True)"
+        sysgoal = "0 goals (one goal []<>True; for gr1patch rg: block the environment)"
     lines.append(f"{'SYSGOAL:':<10}{sysgoal}")
     if spec.warnings:
         lines.append(_plural(len(spec.warnings), "warning"))

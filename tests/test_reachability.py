@@ -261,6 +261,11 @@ def test_rg_writes_a_strategy_that_verify_accepts(files):
     assert r.exit_code == 0 and r.output.startswith("OK"), r.output
 
 
+def test_check_says_how_each_command_reads_the_goals(files):
+    assert "1 goal (reachability game: <> f)" in run(["check", files / "reach.spc"]).output
+    assert "for gr1patch rg: block the environment" in run(["check", files / "nogoal.spc"]).output
+
+
 def test_rg_realizability_only(files):
     r = run(["rg", "-r", files / "nogoal.spc"])
     assert (r.exit_code, r.output.strip()) == (0, "Realizable.")
