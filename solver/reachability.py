@@ -30,7 +30,7 @@ from gr1patch.grammar.ast import InitMode
 
 from .fixpoint import Stats, WinningSet, env_goals_or_true, pre, reach_iterates
 from .realizability import Realizability, realizable
-from .synth import SynthesisResult, Unrealizable, initial_states, build_automaton, ranking
+from .synth import SynthesisResult, Unrealizable, build_automaton, initial_states, ranking
 
 GAME = "reachability"
 ANNOTATION = (
