@@ -35,7 +35,7 @@ from .common import (
     reorder_option,
     write_output,
 )
-from .synth import format_option, load_game, log, verbose_option
+from .synth import format_option, load_game, log, output_option, verbose_option
 from .verify import _aut_version
 
 
@@ -44,7 +44,7 @@ from .verify import _aut_version
 @click.option("-a", "strategy_path", required=True, metavar="STRATEGY", help="Nominal strategy (JSON or aut) for SPEC.")
 @click.option("-e", "edc_path", required=True, metavar="CHANGES.edc", help="Edge changes and neighbourhood N.")
 @format_option
-@click.option("-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout.")
+@output_option
 @init_option
 @bdd_option
 @reorder_option

@@ -22,13 +22,13 @@ from .common import (
     reorder_option,
     write_output,
 )
-from .synth import format_option, load_game, log, report_unrealizable, verbose_option
+from .synth import format_option, load_game, log, output_option, report_unrealizable, verbose_option
 
 
 @click.command("rg")
 @click.argument("spec_path", metavar="SPEC")
 @format_option
-@click.option("-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout.")
+@output_option
 @click.option("-r", "--realizable", "only_decide", is_flag=True,
               help="Only decide: print Realizable. (exit 0) or Unrealizable. (exit 3).")
 @init_option

@@ -34,6 +34,9 @@ format_option = click.option(
     show_default=True,
     help="Output format (gr1c JSON, gr1c aut, Graphviz DOT, plain text).",
 )
+output_option = click.option(
+    "-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout."
+)
 verbose_option = click.option(
     "-v", "--verbose", is_flag=True, help="Log fixpoint iterations, Pre calls and time per phase on stderr."
 )
@@ -107,7 +110,7 @@ def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -
 @click.command("synth")
 @click.argument("spec_path", metavar="SPEC")
 @format_option
-@click.option("-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout.")
+@output_option
 @init_option
 @bdd_option
 @reorder_option
