@@ -70,7 +70,7 @@ class _Builder(Transformer):
 
     # formulas
     def const(self, ch):
-        return Const(ch[0].type == "TRUE", self._pos(ch[0]))
+        return Const(ch[0].type in ("TRUE", "TRUE_CAPS"), self._pos(ch[0]))
 
     def var(self, ch):
         return Var(str(ch[0]), len(ch) == 2, self._pos(ch[0]))
@@ -189,7 +189,7 @@ def parse_spec_file(path: str | Path, init: InitMode = InitMode.ALL_ENV_EXIST_SY
 
 # ---------------------------------------------------------------- errors
 
-_FORMULA_START = {"NAME", "TRUE", "FALSE", "LPAR", "NOT"}
+_FORMULA_START = {"NAME", "TRUE", "FALSE", "TRUE_CAPS", "FALSE_CAPS", "LPAR", "NOT"}
 _OPERATORS = {"AND", "OR", "IMP", "IFF", "SEP_ALWAYS", "SEP_EVENTUALLY"}
 _COMPARISONS = {"EQ", "NE", "LT", "LE", "GT", "GE"}
 _DECL_SECTIONS = ("ENV", "SYS")

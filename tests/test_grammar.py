@@ -108,6 +108,16 @@ def test_atoms():
     )
 
 
+def test_upper_case_constants_read_as_gr1cs_and_names_that_start_with_them_are_names():
+    spec = parse_spec("SYS: y TRUEx Falsey;\nSYSTRANS: [] (y -> TRUE) & [] (FALSE | TRUEx | Falsey);")
+    assert spec.sys_trans == (
+        Binary("->", Var("y"), Const(True)),
+        Nary("|", (Const(False), Var("TRUEx"), Var("Falsey"))),
+    )
+    with pytest.raises(SpecError, match="1:6: error: expected a variable name"):
+        parse_spec("SYS: TRUE;")
+
+
 def test_identifiers_with_dots_and_negative_domains():
     spec = parse_spec("SYS: robot.x [-3,4] ok.1;\nSYSINIT: robot.x = -2 & ok.1;")
     assert spec.sys_vars == (Variable("robot.x", (-3, 4)), Variable("ok.1"))
