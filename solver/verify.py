@@ -128,6 +128,7 @@ class VerifyResult:
     annotation: bool = True
     init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT
     checks: list[str] = field(default_factory=list)
+    reach: bool = False  # checked as a reachability game's strategy
 
     def add(self, kind: str, message: str, nodes=(), states=()) -> None:
         self.ok = False
@@ -175,6 +176,7 @@ class VerifyResult:
             "edges": self.edges,
             "initial": self.initial,
             "init": InitMode(self.init).value,
+            "game": "reachability" if self.reach else "GR(1)",
             "annotation": self.annotation,
             "checks": self.checks,
             "counts": {k: self.counts[k] for k in KINDS if k in self.counts},
@@ -271,6 +273,7 @@ class _Checker:
             initial=sum(1 for n in nodes if n.initial),
             annotation=annotation,
             init=init,
+            reach=reach,
         )
         self.names = [v.name for v in game.variables]
         self.good = [True] * len(nodes)  # state well-formed (set by ``domains``)
@@ -560,7 +563,7 @@ class _Checker:
         that meets ``sources`` (nodes on a ~goal path from a source back to a
         source).  Returns the number of nodes whose SCCs were computed."""
         res, nodes, good, succs = self.res, self.nodes, self.good, self.succs
-        res.checks.append("objective")
+        res.checks.append("objective (reachability)" if self.reach else "objective")
         n_env = len(self.game.env_goals)
         examined = 0
         for goal in range(self.n_goals):

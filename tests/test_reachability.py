@@ -259,6 +259,9 @@ def test_rg_writes_a_strategy_that_verify_accepts(files):
     assert len(data["nodes"]) == 3
     r = run(["verify", files / "reach.spc", out])
     assert r.exit_code == 0 and r.output.startswith("OK"), r.output
+    assert "objective (reachability)" in r.output
+    r = run(["verify", "--json", files / "reach.spc", out])
+    assert json.loads(r.output)["game"] == "reachability"
 
 
 def test_check_says_how_each_command_reads_the_goals(files):
