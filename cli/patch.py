@@ -22,6 +22,7 @@ from gr1patch.solver.formats import (
     read_strategy,
 )
 from gr1patch.solver.patch import PatchError, patch as patch_strategy
+from gr1patch.solver.fixpoint import Stats
 from gr1patch.solver.synth import Unrealizable, synthesize
 from gr1patch.solver.verify import mark_initial, verify, verify_local
 
@@ -109,8 +110,9 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
     fallback_nodes = None
     failure = None
     try:
-        result, changed, report = patch_strategy(game, strategy, changes, max_grow=max_grow, init=init,
-                                                 check=False)
+        with Progress() as progress:
+            result, changed, report = patch_strategy(game, strategy, changes, max_grow=max_grow, init=init,
+                                                     check=False, progress=progress)
     except PatchError as e:
         failure = str(e)
     if failure is not None:
@@ -120,7 +122,8 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         changed = apply_changes(game, changes)
         lost = False
         try:
-            result = synthesize(changed, init).strategy
+            with Progress() as progress:
+                result = synthesize(changed, init, stats=Stats(progress=progress)).strategy
         except Unrealizable:
             lost = True
         if lost:
@@ -144,7 +147,9 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
             outcome = verify(changed, result, init=init, progress=progress)
     elif check_mode == "incremental":
         region = neighbourhood_bdd(game, changes) & game.care
-        outcome = verify_local(changed, strategy, result, region, init=init, original_game=game)
+        with Progress() as progress:
+            outcome = verify_local(changed, strategy, result, region, init=init, original_game=game,
+                                   progress=progress)
     t_verify = time.perf_counter() - t2
     if outcome is not None:
         log(verbose, f"verify ({check_mode}): {outcome.checks[0] if check_mode == 'incremental' else 'all nodes'}; "

@@ -484,6 +484,7 @@ def patch(
     max_grow: int | None = None,
     init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
     check: bool | str = True,
+    progress: Callable[[Callable[[], str]], None] | None = None,
 ) -> tuple[Strategy, Game, PatchReport]:
     """Patch ``strategy`` (valid for ``game``) to the game changed by ``changes``.
 
@@ -497,14 +498,17 @@ def patch(
     can have changed: nodes in N, new or changed nodes, edges across the
     boundary; it falls back to the full check itself when the change is not
     local), ``"full"`` with the full ``verify``, False not at all.
+    ``progress`` (see ``fixpoint.Stats``) is told each phase.
     """
+    if progress is not None:
+        progress(lambda: f"patch: indexing the strategy ({len(strategy.nodes):,} nodes)")
     strategy = one_node_per_key(strategy)
     index = _Index(strategy)
-    result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check)
+    result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check, progress)
     return result, changed, report
 
 
-def _patch(game, strategy, index: _Index, changes, max_grow, init, check):
+def _patch(game, strategy, index: _Index, changes, max_grow, init, check, progress=None):
     """The patch step on ``index`` (edited in place on success)."""
     t_start = time.perf_counter()
     bdd = game.bdd
@@ -512,14 +516,20 @@ def _patch(game, strategy, index: _Index, changes, max_grow, init, check):
     if reorder:
         set_reordering(bdd, False)
     try:
-        return _patch_body(game, strategy, index, changes, max_grow, init, check, t_start)
+        return _patch_body(game, strategy, index, changes, max_grow, init, check, t_start,
+                           progress or _quiet)
     finally:
         if reorder:
             set_reordering(bdd, True)
 
 
-def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
+def _quiet(message: Callable[[], str]) -> None:
+    """No progress to show."""
+
+
+def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, progress):
     report = PatchReport(changes=len(changes.changes), nodes_before=len(index.nodes))
+    progress(lambda: "patch: applying the changes, finding the affected nodes")
     stats = Stats()
     c = coder(game)
     changed = apply_changes(game, changes)
@@ -567,6 +577,8 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     new_initial: list[tuple[tuple[int, ...], int]] = []
     real: bool | None = None  # phi' realizable; checked once, only on a failure path
     while True:
+        progress(lambda: f"patch: local problems on N of {game.count(region):,} states, "
+                         f"{steps} growth step(s)")
         if (affected_states & ~region) == game.false:
             failure = _solve(local, index, U, goal_nodes, stats, earlier, new_goals, frozenset(removed),
                              frozenset(uninit))
@@ -629,6 +641,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     report.timings["local"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
+    progress(lambda: "patch: merging the local strategies")
     report.initial_rechosen = len(uninit)
     _merge(local, index, locals_, goal_nodes, dropped, report, uninit, new_initial)
     for m in report.modes:
@@ -640,9 +653,10 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start):
     if check:
         t0 = time.perf_counter()
         if check == "full":
-            v = verify(changed, result, init=init)
+            v = verify(changed, result, init=init, progress=progress)
         else:
-            v = verify_local(changed, strategy, result, local.region, init=init, original_game=game)
+            v = verify_local(changed, strategy, result, local.region, init=init, original_game=game,
+                             progress=progress)
         report.timings["verify"] = time.perf_counter() - t0
         if not v.ok:
             raise AssertionError("internal error: the patched strategy does not verify:\n" + v.report(result))
@@ -1360,10 +1374,11 @@ class PatchSession:
                                                 n.initial, list(n.trans)) for n in s.nodes], dict(s.extra))
             self._index = _Index(copy, own=True)
 
-    def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool | str = True) -> PatchReport:
+    def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool | str = True,
+              progress: Callable[[Callable[[], str]], None] | None = None) -> PatchReport:
         """Patch the current strategy; on PatchError nothing changes.
 
-        ``check`` as for :func:`patch`; with a check the node objects are
+        ``check`` and ``progress`` as for :func:`patch`; with a check the node objects are
         copied on write during the patch so the previous automaton stays
         intact for ``verify_local`` (a list copy, no node copies).
         """
@@ -1374,7 +1389,8 @@ class PatchSession:
             before = Strategy(before.env, before.sys, list(index.nodes), before.extra)
             index.owned = set()
         try:
-            strategy, game, report = _patch(self.game, before, index, changes, max_grow, self.init, check)
+            strategy, game, report = _patch(self.game, before, index, changes, max_grow, self.init, check,
+                                            progress)
         except PatchError:
             raise
         except BaseException:

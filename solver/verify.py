@@ -763,6 +763,7 @@ def verify_local(
     init: InitMode | str = InitMode.ALL_ENV_EXIST_SYS_INIT,
     annotation: bool = True,
     original_game: Any = None,
+    progress: Callable[[Callable[[], str]], None] | None = None,
 ) -> VerifyResult:
     """Incremental ``verify`` of ``new_strategy`` for ``changed_game`` after a patch.
 
@@ -850,12 +851,12 @@ def verify_local(
         if why is None and (old_strategy.env != new_strategy.env or old_strategy.sys != new_strategy.sys):
             why = "the old and new strategies declare different variables"
     if why is not None:
-        res = verify(changed_game, new_strategy, init=init, annotation=annotation)
+        res = verify(changed_game, new_strategy, init=init, annotation=annotation, progress=progress)
         res.checks.insert(0, f"full (incremental not applicable: {why})")
         return res
 
     game = changed_game
-    c = _Checker(game, new_strategy, init, annotation)
+    c = _Checker(game, new_strategy, init, annotation, progress=progress)
     if not c.variables():
         return c.res
     new, old = new_strategy.nodes, old_strategy.nodes

@@ -6,9 +6,10 @@ import io
 
 from gr1patch.cli.common import Progress
 from gr1patch.compiler import compile_spec
-from gr1patch.grammar import parse_spec, parse_spec_file
+from gr1patch.grammar import parse_edc_file, parse_spec, parse_spec_file
 from gr1patch.solver import Stats, synthesize
 from gr1patch.solver.formats import write_json
+from gr1patch.solver.patch import PatchSession, patch
 from gr1patch.solver.reachability import synthesize_reach
 from gr1patch.specs import example_path
 from gr1patch.solver.verify import verify
@@ -83,3 +84,21 @@ def test_reachability_synthesis_reports_too():
     seen: list[str] = []
     s = synthesize_reach(game, stats=Stats(progress=lambda m: seen.append(m()))).strategy
     assert seen and verify(game, s, reach=True).ok
+
+
+def test_patch_reports_its_phases_to_the_hook():
+    spec = parse_spec_file(example_path("gridworld.spc"))
+    game = compile_spec(spec)
+    nominal = synthesize(game).strategy
+    changes = parse_edc_file(example_path("gridworld-block.edc"), spec)
+    seen: list[str] = []
+    hook = lambda message: seen.append(message())  # noqa: E731
+    result, changed, _ = patch(game, nominal, changes, progress=hook)
+    assert seen[0].startswith("patch: indexing the strategy")
+    assert any(m.startswith("patch: local problems on N of ") for m in seen)
+    assert any(m == "patch: merging the local strategies" for m in seen)
+    assert verify(changed, result).ok
+    seen.clear()
+    session = PatchSession(game, nominal)
+    session.apply(changes, progress=hook)
+    assert any(m.startswith("patch: local problems") for m in seen)
