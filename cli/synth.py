@@ -11,6 +11,7 @@ from gr1patch.compiler.store import load_or_compile, store_dir
 from gr1patch.grammar.ast import InitMode
 from gr1patch.solver import Stats, Unrealizable, realizable as decide, synthesize
 from gr1patch.solver.formats import WRITERS
+from gr1patch.solver.reachability import realizable_reach, synthesize_reach
 
 from .common import (
     EXIT_OK,
@@ -92,19 +93,7 @@ def report_unrealizable(game, result) -> None:
 @guarded
 def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -> None:
     """Decide realizability of SPEC: prints Realizable. (exit 0) or Unrealizable. (exit 3)."""
-    spec, game = load_game(spec_path, init, bdd, verbose)
-    t0 = time.perf_counter()
-    with Progress() as progress:
-        stats = Stats(progress=progress)
-        result = decide(game, init, stats=stats)
-    log(verbose, f"winning set {time.perf_counter() - t0:.3f} s; {stats.summary()}")
-    for w in result.warnings:
-        click.echo(f"{spec.file}: warning: {w}", err=True)
-    if not result.realizable:
-        report_unrealizable(game, result)
-        sys.exit(EXIT_UNREALIZABLE)
-    click.echo("Realizable.")
-    sys.exit(EXIT_OK)
+    sys.exit(solve(spec_path, None, None, init, bdd, verbose))
 
 
 @click.command("synth")
@@ -122,17 +111,44 @@ def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str
     Exit 0 with the strategy (JSON by default, like gr1c), 3 if SPEC is
     unrealizable (the losing initial valuations are listed on stderr).
     """
-    spec, game = load_game(spec_path, init, bdd, verbose)
-    try:
+    sys.exit(solve(spec_path, fmt, output, init, bdd, verbose))
+
+
+def solve(spec_path: str, fmt: str | None, output: str | None, init: InitMode, bdd: str | None,
+          verbose: bool, reach: bool = False) -> int:
+    """``realizable`` (``fmt`` None), ``synth``, and with ``reach`` ``rg``:
+    the exit code.  In its own frame so that no BDD outlives the command in
+    a traceback (CUDD complains when its manager is collected before its
+    nodes)."""
+    spec, game = load_game(spec_path, init, bdd, verbose, reach=reach)
+    decide_game = realizable_reach if reach else decide
+    synthesize_game = synthesize_reach if reach else synthesize
+    synthesis = None
+    t0 = time.perf_counter()
+    if fmt is None:
         with Progress() as progress:
             stats = Stats(progress=progress)
-            result = synthesize(game, init, stats=stats)
-    except Unrealizable as e:
-        log(verbose, stats.summary())
-        report_unrealizable(game, e.result)
-        sys.exit(EXIT_UNREALIZABLE)
-    for w in result.realizability.warnings:
+            result = decide_game(game, init, stats=stats)
+        log(verbose, f"winning set {time.perf_counter() - t0:.3f} s; {stats.summary()}")
+    else:
+        try:
+            with Progress() as progress:
+                stats = Stats(progress=progress)
+                synthesis = synthesize_game(game, init, stats=stats)
+        except Unrealizable as e:
+            log(verbose, stats.summary())
+            result = e.result
+        else:
+            result = synthesis.realizability
+            phases = ", ".join(f"{k} {v:.3f} s" for k, v in synthesis.timings.items())
+            log(verbose, f"{phases}; {stats.summary()}; {len(synthesis.strategy.nodes)} nodes")
+    for w in result.warnings:
         click.echo(f"{spec.file}: warning: {w}", err=True)
-    phases = ", ".join(f"{k} {v:.3f} s" for k, v in result.timings.items())
-    log(verbose, f"{phases}; {stats.summary()}; {len(result.strategy.nodes)} nodes")
-    write_output(WRITERS[fmt](result.strategy), output)
+    if not result.realizable:
+        report_unrealizable(game, result)
+        return EXIT_UNREALIZABLE
+    if synthesis is None:
+        click.echo("Realizable.")
+    else:
+        write_output(WRITERS[fmt](synthesis.strategy), output)
+    return EXIT_OK
