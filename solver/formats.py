@@ -60,6 +60,8 @@ __all__ = [
 
 ANNOTATION_OURS = "gr1patch"
 ANNOTATION_GR1C = "gr1c"
+# ``extra["game"]`` of a reachability game's strategy (``gr1patch rg``).
+GAME_REACHABILITY = "reachability"
 
 # A spec, or the (env, sys) lists of (name, domain) it declares.
 Variables = tuple[list[VarDecl], list[VarDecl]]
@@ -238,8 +240,11 @@ def write_dot(strategy: Strategy, names: bool = True) -> str:
 
     Node label: id, the state (``x=1, Y_c=4`` with ``names``, else the value
     tuple), ``mode`` and ``rgrad``.  Fill colour by mode; initial nodes have
-    a double border and an arrow from an invisible start point.
+    a double border and an arrow from an invisible start point.  In a
+    reachability game's strategy (``extra`` says so) a goal node, where the
+    play ends, has a bold outline and says so.
     """
+    reach = strategy.extra.get("game") == GAME_REACHABILITY
     out = [
         "digraph strategy {",
         '  node [shape=box, style="rounded,filled", fontname="Helvetica", fontsize=10];',
@@ -248,6 +253,9 @@ def write_dot(strategy: Strategy, names: bool = True) -> str:
     for i, n in enumerate(strategy.nodes):
         colour = _MODE_COLOURS[n.mode % len(_MODE_COLOURS)] if n.mode >= 0 else "#ffffff"
         attrs = f"label={_dot_string(_dot_label(strategy, i, names))}, fillcolor=\"{colour}\""
+        if reach and n.rgrad == 0:
+            label = _dot_label(strategy, i, names) + "\ngoal reached: the play ends"
+            attrs = f"label={_dot_string(label)}, fillcolor=\"{colour}\", penwidth=3"
         if n.initial:
             attrs += ", peripheries=2"
         out.append(f'  n{i} [{attrs}];')

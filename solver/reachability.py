@@ -29,10 +29,10 @@ from gr1patch.compiler import Game, reach_game
 from gr1patch.grammar.ast import InitMode
 
 from .fixpoint import Stats, WinningSet, env_goals_or_true, pre, reach_iterates
+from .formats import GAME_REACHABILITY
 from .realizability import Realizability, realizable
 from .synth import SynthesisResult, Unrealizable, build_automaton, initial_states, ranking
 
-GAME = "reachability"
 ANNOTATION = (
     "gr1patch reach annotation of a reachability game (Definition 1 of Livingston et al., "
     "one goal): rgrad == 0 iff the state satisfies the goal, and such a node ends the play "
@@ -94,7 +94,7 @@ def synthesize_reach(
         rgame, ranks, initial_states(rgame, real, ranks[0]), reach=True, progress=stats.progress
     )
     strategy.extra["init"] = real.init.value
-    strategy.extra["game"] = GAME
+    strategy.extra["game"] = GAME_REACHABILITY
     strategy.extra["annotation_rule"] = ANNOTATION
     timings["automaton"] = time.perf_counter() - t1
     return SynthesisResult(strategy, real, stats, timings)
@@ -102,4 +102,4 @@ def synthesize_reach(
 
 def is_reach_strategy(strategy: Any) -> bool:
     """Whether the strategy says it solves a reachability game (our JSON's ``extra``)."""
-    return strategy.extra.get("game") == GAME
+    return strategy.extra.get("game") == GAME_REACHABILITY

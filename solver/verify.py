@@ -62,6 +62,7 @@ from gr1patch.compiler import reach_game
 from gr1patch.grammar.ast import InitMode
 
 from .automaton import Strategy
+from .formats import GAME_REACHABILITY
 
 MAX_PER_KIND = 20
 
@@ -176,7 +177,7 @@ class VerifyResult:
             "edges": self.edges,
             "initial": self.initial,
             "init": InitMode(self.init).value,
-            "game": "reachability" if self.reach else "GR(1)",
+            "game": GAME_REACHABILITY if self.reach else "GR(1)",
             "annotation": self.annotation,
             "checks": self.checks,
             "counts": {k: self.counts[k] for k in KINDS if k in self.counts},

@@ -269,6 +269,15 @@ def test_check_says_how_each_command_reads_the_goals(files):
     assert "for gr1patch rg: block the environment" in run(["check", files / "nogoal.spc"]).output
 
 
+def test_dot_marks_where_the_play_ends(files):
+    r = run(["rg", files / "reach.spc", "-t", "dot"])
+    assert r.exit_code == 0
+    ends = [line for line in r.output.splitlines() if "goal reached: the play ends" in line]
+    assert len(ends) == 2 and all("penwidth=3" in line for line in ends)
+    gr1 = run(["synth", files / "gr1.spc", "-t", "dot"]).output
+    assert "digraph" in gr1 and "the play ends" not in gr1
+
+
 def test_rg_realizability_only(files):
     r = run(["rg", "-r", files / "nogoal.spc"])
     assert (r.exit_code, r.output.strip()) == (0, "Realizable.")
