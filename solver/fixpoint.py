@@ -23,8 +23,9 @@ from gr1patch.compiler import Game, and_exists
 class Stats:
     """Counters for ``-v``: Pre calls and their time, fixpoint iterations.
 
-    ``progress``, if set, is called once per Y iteration with ``summary``
-    (a message maker, evaluated only when shown: cli.common.Progress).
+    ``progress``, if set, is called once per Y iteration with a message
+    maker (evaluated only when shown: cli.common.Progress) that reports
+    ``summary``.
     """
 
     pre_calls: int = 0
@@ -120,7 +121,7 @@ def reach_iterates(
         if stats is not None:
             stats.y_iterations += 1
             if stats.progress is not None:
-                stats.progress(stats.summary)
+                stats.progress(lambda: "winning set: " + stats.summary())
         progress = pre_of(y)
         live = target | (progress if region is None else progress & region)
         xs = []

@@ -66,7 +66,7 @@ def test_solver_and_verify_report_to_the_hook_without_changing_the_result():
     seen: list[str] = []
     hook = lambda message: seen.append(message())  # noqa: E731
     with_hook = synthesize(game, stats=Stats(progress=hook)).strategy
-    assert any(m.startswith("Z iterations") for m in seen)
+    assert any(m.startswith("winning set: Z iterations") for m in seen)
     assert any(m.startswith("automaton: ") for m in seen) == (len(with_hook.nodes) > 64)
     date = "2026-01-01 00:00:00"
     assert write_json(with_hook, date=date) == write_json(synthesize(game).strategy, date=date)
