@@ -135,13 +135,16 @@ reorder_option = click.option(
 )
 
 
-def game_kind_error(spec, text: str, reach: bool) -> InputError | None:
+def game_kind_error(spec, text: str, reach: bool, why: str | None = None) -> InputError | None:
     """A reachability goal ``<> f`` is for ``rg`` only, ``[]<>`` goals for
-    the GR(1) commands; an empty SYSGOAL suits both."""
+    the GR(1) commands; an empty SYSGOAL suits both.  ``why``: what asks
+    for a reachability game, if not the ``rg`` command."""
     if spec.reach == reach or not spec.sys_goals:
         return None
     pos = spec.sys_goals[0].pos
-    if reach:
+    if reach and why is not None:
+        message = f"{why}, but SYSGOAL has '[]<>' goals (a GR(1) game)"
+    elif reach:
         message = ("gr1patch rg solves reachability games: SYSGOAL must be one goal '<> f' "
                    "(or empty), found a '[]<>' goal (GR(1): use gr1patch synth)")
     else:

@@ -71,8 +71,10 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, reach: bo
     # not a reading error.  aut does not: it is read with the spec's.
     is_aut = bool(text.strip()) and detect_format(text) == "aut"
     strategy = read_strategy(text, name, spec if is_aut else None)
+    why = ("--reach asks for a reachability game" if reach
+           else f"{name} is a reachability game's strategy (its JSON says so)")
     reach = reach or spec.reach or is_reach_strategy(strategy)
-    error = game_kind_error(spec, spec_text, reach)
+    error = game_kind_error(spec, spec_text, reach, why)
     if error is not None:
         raise error
     game = compile_spec(spec, backend=bdd)

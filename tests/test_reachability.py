@@ -310,11 +310,12 @@ def test_each_command_refuses_the_other_kind_of_game_naming_the_goal(files):
         r = run(cmd + [files / "reach.spc"])
         assert r.exit_code == 2
         assert "reach.spc:9:11: error:" in r.output and "gr1patch rg" in r.output
-    r = run(["verify", "--reach", files / "gr1.spc", files / "gr1.spc"])
-    assert r.exit_code == 2
     assert run(["rg", files / "nogoal.spc", "-o", files / "s.json"]).exit_code == 0
+    r = run(["verify", "--reach", files / "gr1.spc", files / "s.json"])
+    assert r.exit_code == 2 and "gr1.spc:9:" in r.output and "--reach asks for a reachability game" in r.output
     r = run(["verify", files / "gr1.spc", files / "s.json"])  # the JSON says "reachability"
     assert r.exit_code == 2 and "gr1.spc:9:" in r.output
+    assert "s.json is a reachability game's strategy" in r.output
 
 
 def test_patch_and_recompute_refuse_a_reachability_game(files):
