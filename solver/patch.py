@@ -80,6 +80,7 @@ from the end so the ids stay 0..N-1.
 
 from __future__ import annotations
 
+import gc
 import heapq
 import time
 from collections import deque
@@ -1355,24 +1356,41 @@ class PatchSession:
     the current strategy (ids 0..N-1, reachable nodes only); its node list
     is the session's own and changes with the next ``apply`` (copy it to
     keep it).  The strategy given to the constructor is never changed.
+
+    ``freeze_heap``: for a long online session on a large world.  A
+    compiled game keeps its spec's syntax tree, most of the process's
+    objects on a large world (828,000 on an open 128x128 gridworld), and
+    each full collection of Python's cyclic garbage collector walks them
+    all (0.53 s there), at a moment no one picks: in 1,500 successive
+    patches on that world one step took 561 ms instead of at most 59.  With
+    ``freeze_heap`` ``prepare`` collects once and then freezes what exists
+    (``gc.freeze``), which later collections skip: worst step 58 ms.  It
+    is a process-wide setting (frozen objects are freed by reference
+    counting but never as cyclic garbage), hence off by default.
     """
 
-    def __init__(self, game: Game, strategy: Strategy, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT):
+    def __init__(self, game: Game, strategy: Strategy, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
+                 freeze_heap: bool = False):
         self.game = game
         self.strategy = one_node_per_key(strategy)
         self.init = init
+        self.freeze_heap = freeze_heap
         self.reports: list[PatchReport] = []
         self._index: _Index | None = None
 
     def prepare(self) -> None:
         """Build the session's own copy of the automaton and its index
-        (O(nodes); done by the first ``apply`` if not called before)."""
+        (O(nodes); done by the first ``apply`` if not called before), and
+        with ``freeze_heap`` collect and freeze the heap (class docstring)."""
         if self._index is None:
             s = self.strategy
             k = RANK_SPACING
             copy = Strategy(s.env, s.sys, [Node(n.state, n.mode, k * n.rgrad if n.rgrad > 0 else n.rgrad,
                                                 n.initial, list(n.trans)) for n in s.nodes], dict(s.extra))
             self._index = _Index(copy, own=True)
+            if self.freeze_heap:
+                gc.collect()
+                gc.freeze()
 
     def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool | str = True,
               progress: Callable[[Callable[[], str]], None] | None = None) -> PatchReport:

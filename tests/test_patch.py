@@ -5,6 +5,7 @@ failures (unrealizable changed game, --max-grow)."""
 
 from __future__ import annotations
 
+import gc
 from pathlib import Path
 
 import pytest
@@ -17,7 +18,7 @@ from gr1patch.solver.patch import PatchError, PatchSession, patch
 from gr1patch.solver.realizability import realizable
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.verify import verify
-from gr1patch.specs import families
+from gr1patch.specs import example_path, families
 from gr1patch.specs import gridworld as gw
 from test_explicit import PARTWIN  # gr1c's trivial_partwin.spc
 
@@ -681,3 +682,20 @@ def test_foreign_automaton_with_two_nodes_of_one_state_and_mode():
     result, changed, _ = patch(game, twins, changes)
     v = verify(changed, result)
     assert v.ok, v.report(result)
+
+
+def test_a_session_can_freeze_the_heap_for_online_use():
+    game = compile_spec(parse_spec(example_path("gridworld.spc").read_text(), "gridworld.spc"))
+    nominal = synthesize(game).strategy
+    try:
+        gc.unfreeze()
+        PatchSession(game, nominal).prepare()
+        assert gc.get_freeze_count() == 0  # off by default: process-wide
+        session = PatchSession(game, nominal, freeze_heap=True)
+        session.prepare()
+        # the session's own nodes and the game's syntax tree are frozen
+        assert gc.get_freeze_count() > len(nominal.nodes)
+        collected = {id(o) for o in gc.get_objects()}  # what later collections walk
+        assert not any(id(n) in collected for n in session.strategy.nodes)
+    finally:
+        gc.unfreeze()
