@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import sys
 from importlib.metadata import PackageNotFoundError, version
 
@@ -29,6 +30,14 @@ def cli() -> None:
 
 def main() -> None:
     """Console-script entry: click's usage errors exit 2, as gr1c's do."""
+    # A large world's syntax tree and strategy are over a million objects,
+    # which every full cyclic collection walks: with Python's default
+    # thresholds, on the 1024x1024 corpus gridworld, `patch --no-verify`
+    # took 58.6 s and `verify` 48.5 s; with these, 44.0 s and 40.0 s
+    # (synth: 113.5 s either way).  This process runs one command, so
+    # collecting less often only delays freeing the little cyclic garbage
+    # it makes.  The library keeps Python's default.
+    gc.set_threshold(200_000, 30, 30)
     try:
         cli.main(standalone_mode=False)
     except click.exceptions.Abort:

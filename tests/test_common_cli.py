@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import gc
 import io
 
 from gr1patch.cli.common import Progress
+from gr1patch.cli.main import main
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc_file, parse_spec, parse_spec_file
 from gr1patch.solver import Stats, synthesize
@@ -102,3 +104,16 @@ def test_patch_reports_its_phases_to_the_hook():
     session = PatchSession(game, nominal)
     session.apply(changes, progress=hook)
     assert any(m.startswith("patch: local problems") for m in seen)
+
+
+def test_the_command_collects_cyclic_garbage_less_often(monkeypatch):
+    before = gc.get_threshold()
+    monkeypatch.setattr("sys.argv", ["gr1patch", "--version"])
+    try:
+        try:
+            main()
+        except SystemExit:
+            pass
+        assert gc.get_threshold() == (200_000, 30, 30)
+    finally:
+        gc.set_threshold(*before)
