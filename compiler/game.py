@@ -147,6 +147,13 @@ class Game:
             fields.append((off, (1 << len(v.bits)) - 1, v.low))
             off += len(v.bits)
         self._code_fields = fields
+        # Per primed flag and variable, value -> the cube of that value; a
+        # state's cube is then a few ANDs of cached cubes (it is built for
+        # every node by synthesis and verify, and bdd.cube of a whole
+        # assignment costs several times more).
+        self._value_cubes: dict[bool, list[dict[int, Any]]] = {
+            primed: [{} for _ in self.variables] for primed in (False, True)
+        }
 
     def successor_chooser(self) -> Callable[[Any, Any], list[tuple[int, ...]]]:
         """A function ``choose(moves, prefer)``: one next state per env move.
@@ -197,7 +204,16 @@ class Game:
         return self._assign(self.variables, state, primed)
 
     def state_cube(self, state: tuple[int, ...], primed: bool = False) -> Any:
-        return self.bdd.cube(self.state_assignment(state, primed))
+        tables = self._value_cubes[primed]
+        variables = self.variables
+        u = self.bdd.true
+        for k, value in enumerate(state):
+            table = tables[k]
+            c = table.get(value)
+            if c is None:
+                c = table[value] = self.bdd.cube(self._assign((variables[k],), (value,), primed))
+            u &= c
+        return u
 
     def env_cube(self, env: tuple[int, ...], primed: bool = False) -> Any:
         return self.bdd.cube(self._assign(self.env_vars, env, primed))

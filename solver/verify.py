@@ -433,6 +433,10 @@ class _Checker:
         bdd = game.bdd
         res.checks.append("strategy")
         progress, n = self.progress, len(nodes)
+        # The env moves from a state depend only on the current bits ENVTRANS
+        # reads (on gridworlds, the obstacle's): one cofactor per their values.
+        env_bits = sorted(bdd.support(game.env_trans) & set(game.x_bits + game.y_bits))
+        env_moves: dict[tuple, Any] = {}
         for i in which:
             if progress is not None and i % 256 == 0:
                 progress(lambda: f"verify: moves of node {i} of {n}")
@@ -441,7 +445,10 @@ class _Checker:
             node = nodes[i]
             a = self.assignment(i)
             ended = self.reach and self.sat_sys(i)[0]
-            allowed_env = bdd.let(a, game.env_trans)  # over env' bits
+            key = tuple(a[b] for b in env_bits)
+            allowed_env = env_moves.get(key)
+            if allowed_env is None:
+                allowed_env = env_moves[key] = bdd.let(a, game.env_trans)  # over env' bits
             sys_ok = bdd.let(a, game.sys_trans)  # over env', sys' bits
             legal = allowed_env & sys_ok
             targets = [j for j in self.succs[i] if self.good[j]]
