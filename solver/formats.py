@@ -34,7 +34,7 @@ import re
 from datetime import datetime
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
-from typing import Callable, Union
+from typing import Callable, NoReturn, Union
 
 from gr1patch.grammar.ast import Spec
 from gr1patch.grammar.errors import InputError
@@ -366,19 +366,25 @@ def _show(v) -> str:
 
 
 class _Obj(dict):
-    """A JSON object that remembers duplicated keys (json keeps the last)."""
+    """A JSON object whose keys were not all distinct (json keeps the last)."""
 
     duplicates: list[str]
 
 
 def _pairs(pairs):
-    d = _Obj()
-    d.duplicates = []
-    for k, v in pairs:
-        if k in d:
-            d.duplicates.append(k)
-        d[k] = v
+    # Plain dicts for the usual case: this hook runs once per JSON object
+    # (half a million of them in a 1024x1024 gridworld's strategy).
+    d = dict(pairs)
+    if len(d) == len(pairs):
+        return d
+    d = _Obj(d)
+    seen: set = set()
+    d.duplicates = [k for k, _ in pairs if k in seen or seen.add(k)]
     return d
+
+
+def _duplicates(d: dict) -> list[str]:
+    return d.duplicates if isinstance(d, _Obj) else []
 
 
 def _is_int(v) -> bool:
@@ -422,8 +428,8 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         if key not in data:
             err(f'missing key "{key}" in the top-level object '
                 '(expected "version", "ENV", "SYS", "nodes")')
-    if data.duplicates:
-        err(f'duplicate top-level key "{data.duplicates[0]}"')
+    if _duplicates(data):
+        err(f'duplicate top-level key "{_duplicates(data)[0]}"')
     if data["version"] != 1:
         err(f"unsupported strategy version {_show(data['version'])}, expected 1")
 
@@ -456,11 +462,23 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
     nodes_obj = data["nodes"]
     if not isinstance(nodes_obj, dict):
         err(f"nodes: expected an object mapping node ids to nodes, found {_show(nodes_obj)}")
-    if nodes_obj.duplicates:
-        dup = nodes_obj.duplicates[0]
+    if _duplicates(nodes_obj):
+        dup = _duplicates(nodes_obj)[0]
         err(f'nodes: duplicate node id "{dup}"', dup, occurrence=2)
     ids = list(nodes_obj)
     index = {nid: k for k, nid in enumerate(ids)}
+    nodes = _fast_nodes(ids, nodes_obj, variables, index)
+    if nodes is None:
+        nodes = _checked_nodes(ids, nodes_obj, variables, index, err)
+
+    extra = _read_extra(data)
+    source_ids = None if ids == [str(k) for k in range(len(ids))] else ids
+    return Strategy(decls["ENV"], decls["SYS"], nodes, extra, source_ids)
+
+
+def _checked_nodes(ids: list[str], nodes_obj: dict, variables: list[VarDecl], index: dict[str, int],
+                   err: Callable[..., NoReturn]) -> list[Node]:
+    """The nodes, each checked in full; ``err(message, node_id)`` on the first problem."""
     nodes: list[Node] = []
     for nid in ids:
         raw = nodes_obj[nid]
@@ -501,10 +519,37 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
                 err(f'{base}.trans[{k}]: unknown node id "{key}"', nid)
             succ.append(index[key])
         nodes.append(Node(vals, mode, rgrad, initial, succ))
+    return nodes
 
-    extra = _read_extra(data)
-    source_ids = None if ids == [str(k) for k in range(len(ids))] else ids
-    return Strategy(decls["ENV"], decls["SYS"], nodes, extra, source_ids)
+
+def _fast_nodes(ids: list[str], nodes_obj: dict, variables: list[VarDecl],
+                index: dict[str, int]) -> list[Node] | None:
+    """The nodes, when all are well-formed, by checks cheap enough for half a
+    million of them; None at the first doubt.  The caller then reads the
+    nodes one by one, which names the first problem (or accepts what these
+    checks are too strict for, such as integer node ids in "trans")."""
+    n = len(variables)
+    nodes: list[Node] = []
+    append = nodes.append
+    successor = index.__getitem__
+    try:
+        for nid in ids:
+            raw = nodes_obj[nid]
+            state, mode, initial, trans = raw["state"], raw["mode"], raw["initial"], raw["trans"]
+            rgrad = raw.get("rgrad", -1)
+            if (type(state) is not list or len(state) != n or type(mode) is not int or mode < -1
+                    or type(rgrad) is not int or rgrad < -1 or type(initial) is not bool
+                    or type(trans) is not list):
+                return None
+            append(Node(tuple(state), mode, rgrad, initial, list(map(successor, trans))))
+    except (KeyError, TypeError, AttributeError):
+        return None
+    for k, (_, domain) in enumerate(variables):
+        lo, hi = (0, 1) if domain is None else domain
+        column = [node.state[k] for node in nodes]
+        if column and (set(map(type, column)) != {int} or min(column) < lo or max(column) > hi):
+            return None
+    return nodes
 
 
 def _read_extra(data: dict) -> dict:
@@ -542,6 +587,11 @@ def read_aut(text: str, file: str = "<input>", spec: SpecLike = None) -> Strateg
     env, sys_ = variables
     decls = env + sys_
     nvars = len(decls)
+    fast = _fast_aut(text, decls)
+    if fast is not None:
+        nodes, ids = fast
+        source_ids = None if ids == list(range(len(ids))) else [str(i) for i in ids]
+        return Strategy(list(env), list(sys_), nodes, {}, source_ids)
 
     rows: list[tuple[int, list[tuple[str, int]]]] = []  # (line number, [(token, column)])
     for lineno, line in enumerate(text.splitlines(), 1):
@@ -621,3 +671,52 @@ def read_aut(text: str, file: str = "<input>", spec: SpecLike = None) -> Strateg
 
     source_ids = None if ids == list(range(len(ids))) else [str(i) for i in ids]
     return Strategy(list(env), list(sys_), nodes, {}, source_ids)
+
+
+_PLAIN_AUT = re.compile(r"[0-9 \t\r\n-]*")
+
+
+def _fast_aut(text: str, decls: list[VarDecl]) -> tuple[list[Node], list[int]] | None:
+    """(nodes, file ids) of a well-formed aut text of plain numbers, by checks
+    cheap enough for half a million nodes; None at the first doubt (the
+    caller then reads it line by line, which names the first problem)."""
+    if not _PLAIN_AUT.fullmatch(text):
+        return None
+    rows = [r for r in map(str.split, text.splitlines()) if r]
+    version = 0
+    if rows and len(rows[0]) == 1:
+        if rows[0][0] != "1":
+            return None
+        version, rows = 1, rows[1:]
+    nvars = len(decls)
+    pos = 1 + nvars + version  # of the goal mode
+    ids: list[int] = []
+    nodes: list[Node] = []
+    pending: list[list[int]] = []
+    try:
+        for row in rows:
+            if len(row) < pos + 2 or (version and row[pos - 1] not in ("0", "1")):
+                return None
+            values = list(map(int, row))
+            mode, rgrad = values[pos], values[pos + 1]
+            if mode < -1 or rgrad < -1:
+                return None
+            ids.append(values[0])
+            nodes.append(Node(tuple(values[1:1 + nvars]), mode, rgrad, version == 1 and row[pos - 1] == "1", []))
+            pending.append(values[pos + 2:])
+    except ValueError:  # "1-2", "--1": not a number
+        return None
+    if ids and min(ids) < 0 or len(set(ids)) != len(ids):
+        return None
+    for k, (_, domain) in enumerate(decls):
+        lo, hi = (0, 1) if domain is None else domain
+        column = [node.state[k] for node in nodes]
+        if column and (min(column) < lo or max(column) > hi):
+            return None
+    successor = {nid: k for k, nid in enumerate(ids)}.__getitem__
+    try:
+        for node, succ in zip(nodes, pending):
+            node.trans = list(map(successor, succ))
+    except KeyError:
+        return None
+    return nodes, ids

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 import subprocess
 from datetime import datetime
@@ -438,7 +439,7 @@ def test_json_checked_against_spec():
 
 # ------------------------------------------------------------ property test
 
-from hypothesis import given, settings  # noqa: E402
+from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 
@@ -473,3 +474,43 @@ def test_round_trip_property(s):
     same_nodes(s, read_strategy(write_aut(s), "p.aut", (s.env, s.sys)))
     write_dot(s)
     write_txt(s)
+
+
+# ---- the fast readers of big files agree with the careful ones
+
+TOKENS = ["0", "1", "2", "4", "17", "18", "-1", "-2", "-0", "007", "+1", "1.0", "1_0", "x", '"1"', "٣", "",
+          "true", "null", "[1]", "{}", "1-2", "#"]
+
+
+def _outcome(text: str, file: str, careful: bool, monkeypatch) -> object:
+    import gr1patch.solver.formats as formats
+    with monkeypatch.context() as m:
+        if careful:
+            m.setattr(formats, "_fast_nodes", lambda *a: None)
+            m.setattr(formats, "_fast_aut", lambda *a: None)
+        try:
+            s = read_strategy(text, file, VARS)
+        except InputError as e:
+            return ("error", str(e))
+        return (s.nodes, s.source_ids)
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(fmt=st.sampled_from(["json", "aut", "aut0"]), data=st.data())
+def test_fast_readers_agree_with_careful_ones(fmt, data, monkeypatch) -> None:
+    """Any one token of a written strategy replaced: the fast path reads it
+    exactly as the token-by-token reader does, or leaves it to that reader."""
+    strategy = small()
+    if fmt == "json":
+        text = write_json(strategy, date=DATE)
+        pattern = r'(?<=[\[\s,:])(-?\d+|true|false|"\d+")(?=[\],\s}])'
+    else:
+        text = write_aut(strategy)
+        if fmt == "aut0":  # no version line, no initial flags
+            rows = [r.split() for r in text.splitlines()[1:]]
+            text = "".join(" ".join(r[:5] + r[6:]) + "\n" for r in rows)
+        pattern = r"\S+"
+    spots = [m.span() for m in re.finditer(pattern, text)]
+    a, b = data.draw(st.sampled_from(spots))
+    text = text[:a] + data.draw(st.sampled_from(TOKENS)) + text[b:]
+    assert _outcome(text, "t", False, monkeypatch) == _outcome(text, "t", True, monkeypatch)
