@@ -24,6 +24,7 @@ from gr1patch.solver.formats import (
 from gr1patch.solver.patch import PatchError, patch as patch_strategy
 from gr1patch.solver.fixpoint import Stats
 from gr1patch.solver.synth import Unrealizable, synthesize
+from gr1patch.solver.verified import record, recorded
 from gr1patch.solver.verify import mark_initial, verify, verify_local
 
 from .common import (
@@ -101,10 +102,12 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
                    "satisfies ENVINIT & SYSINIT taken as initial", err=True)
     edc_text, edc_name = read_input(edc_path)
     changes = parse_edc(edc_text, spec, edc_name)
-    strategy = _definition1_strategy(game, strategy, name, spec.file, init, no_verify)
+    t_input = time.perf_counter()
+    strategy, input_check = _definition1_strategy(game, strategy, text, name, spec.file, init, no_verify)
     if strategy is None:
         return EXIT_NEGATIVE
-    verified_input = not no_verify
+    verified_input = input_check != "skipped"
+    log(verbose, f"input strategy: {INPUT_CHECKS[input_check]}; {time.perf_counter() - t_input:.4f} s")
 
     t1 = time.perf_counter()
     fallback_nodes = None
@@ -162,6 +165,7 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         log(verbose, "verify: skipped (--verify none)")
 
     verification = {
+        "input": input_check,
         "mode": check_mode,
         "requested": verify_mode,
         "ok": None if outcome is None else outcome.ok,
@@ -182,44 +186,62 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
     data["verify"] = verification
     if report_path is not None:
         write_output(json.dumps(data, indent=2) + "\n", report_path)
-    write_output(WRITERS[fmt](result), output)
+    out = WRITERS[fmt](result)
+    write_output(out, output)
+    if outcome is not None and fmt in ("json", "aut"):
+        record(changed, init, out)  # the next patch in a chain need not check it again
     return 0
 
 
-def _definition1_strategy(game, strategy, name: str, spec_file: str, init: InitMode, no_verify: bool):
-    """The input strategy with a Definition 1 annotation (recomputed when needed), checked.
+#: How ``patch`` took its input strategy (the report's "verify": "input").
+INPUT_CHECKS = {
+    "full": "verified in full",
+    "recorded": "verified earlier (gr1patch verify, synth --verify or patch accepted this file "
+                "for this game), not checked again",
+    "recomputed": "annotation recomputed, then verified in full",
+    "skipped": "not checked (--no-verify)",
+}
+
+
+def _definition1_strategy(game, strategy, text: str, name: str, spec_file: str, init: InitMode,
+                          no_verify: bool):
+    """(strategy, how it was checked: a key of ``INPUT_CHECKS``): the input
+    strategy with a Definition 1 annotation (recomputed when needed), checked.
 
     gr1c's JSON is recomputed outright; an aut file (no metadata) is taken as
     ours when it verifies with its annotation and recomputed when only the
-    annotation fails; our own JSON must verify as it is.  None (after a
-    message) when the strategy is not winning.
+    annotation fails; our own JSON must verify as it is.  A file recorded as
+    verified for this game (``solver.verified``) is not checked again.
+    (None, None) after a message when the strategy is not winning.
     """
     convention = annotation_convention(strategy)
     unknown = annotation_unknown(strategy)
     full = None
     if convention != ANNOTATION_GR1C and not unknown:
         if no_verify:
-            return strategy
+            return strategy, "skipped"
+        if recorded(game, init, text):
+            return strategy, "recorded"
         with Progress() as progress:
             full = verify(game, strategy, init=init, progress=progress)
         if full.ok:
-            return strategy
+            return strategy, "full"
         if convention is not None:  # our own JSON claims Definition 1: a broken one is refused
             click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec_file}:",
                        err=True)
             click.echo(full.report(strategy), err=True)
-            return None
+            return None, None
     with Progress() as progress:
         plain = verify(game, strategy, init=init, annotation=False, progress=progress)
     if not plain.ok:
         click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec_file}:", err=True)
         click.echo((full or plain).report(strategy), err=True)
-        return None
+        return None, None
     try:
         recomputed = recompute_annotation(game, strategy)
     except AnnotationError as e:
         click.echo(f"{name}: error: cannot recompute a Definition 1 reach annotation: {e}", err=True)
-        return None
+        return None, None
     why = ("it carries no reach annotation (rgrad -1, unknown)" if unknown
            else "it uses gr1c's annotation convention" if convention == ANNOTATION_GR1C
            else "its annotation is not a Definition 1 reach annotation")
@@ -229,5 +251,5 @@ def _definition1_strategy(game, strategy, name: str, spec_file: str, init: InitM
     if not check.ok:  # a bug in recompute_annotation, never the user's
         click.echo("gr1patch: internal error: the recomputed annotation does not verify:", err=True)
         click.echo(check.report(recomputed), err=True)
-        return None
-    return recomputed
+        return None, None
+    return recomputed, "recomputed"

@@ -9,7 +9,7 @@ import click
 from gr1patch.grammar.ast import InitMode
 
 from .common import bdd_option, guarded, init_option, reorder_option
-from .synth import format_option, output_option, solve, verbose_option
+from .synth import check_option, format_option, output_option, solve, verbose_option
 
 
 @click.command("rg")
@@ -22,9 +22,10 @@ from .synth import format_option, output_option, solve, verbose_option
 @bdd_option
 @reorder_option
 @verbose_option
+@check_option
 @guarded
 def rg(spec_path: str, fmt: str, output: str | None, only_decide: bool, init: InitMode,
-       bdd: str | None, verbose: bool) -> None:
+       bdd: str | None, verbose: bool, check: bool) -> None:
     """Solve the reachability game SPEC: reach the state set of SYSGOAL: <> f once.
 
     With no SYSGOAL the system must leave the environment without a legal
@@ -34,4 +35,4 @@ def rg(spec_path: str, fmt: str, output: str | None, only_decide: bool, init: In
     successors), 3 if unrealizable (losing initial valuations on stderr),
     2 on bad input, a GR(1) spec included (use synth).
     """
-    sys.exit(solve(spec_path, None if only_decide else fmt, output, init, bdd, verbose, reach=True))
+    sys.exit(solve(spec_path, None if only_decide else fmt, output, init, bdd, verbose, reach=True, check=check))

@@ -12,8 +12,11 @@ from gr1patch.grammar.ast import InitMode
 from gr1patch.solver import Stats, Unrealizable, realizable as decide, synthesize
 from gr1patch.solver.formats import WRITERS
 from gr1patch.solver.reachability import realizable_reach, synthesize_reach
+from gr1patch.solver.verified import record
+from gr1patch.solver.verify import verify
 
 from .common import (
+    EXIT_NEGATIVE,
     EXIT_OK,
     EXIT_UNREALIZABLE,
     Progress,
@@ -37,6 +40,11 @@ format_option = click.option(
 )
 output_option = click.option(
     "-o", "--output", "output", default=None, metavar="FILE", help="Write here (atomically) instead of stdout."
+)
+check_option = click.option(
+    "--verify", "check", is_flag=True,
+    help="Verify the strategy (as gr1patch verify does) before writing it; a later gr1patch patch of "
+         "the file then need not check it again.",
 )
 verbose_option = click.option(
     "-v", "--verbose", is_flag=True, help="Log fixpoint iterations, Pre calls and time per phase on stderr."
@@ -104,18 +112,20 @@ def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -
 @bdd_option
 @reorder_option
 @verbose_option
+@check_option
 @guarded
-def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str | None, verbose: bool) -> None:
+def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str | None, verbose: bool,
+          check: bool) -> None:
     """Synthesize a winning strategy for SPEC, annotated with goal mode and reach annotation.
 
     Exit 0 with the strategy (JSON by default, like gr1c), 3 if SPEC is
     unrealizable (the losing initial valuations are listed on stderr).
     """
-    sys.exit(solve(spec_path, fmt, output, init, bdd, verbose))
+    sys.exit(solve(spec_path, fmt, output, init, bdd, verbose, check=check))
 
 
 def solve(spec_path: str, fmt: str | None, output: str | None, init: InitMode, bdd: str | None,
-          verbose: bool, reach: bool = False) -> int:
+          verbose: bool, reach: bool = False, check: bool = False) -> int:
     """``realizable`` (``fmt`` None), ``synth``, and with ``reach`` ``rg``:
     the exit code.  In its own frame so that no BDD outlives the command in
     a traceback (CUDD complains when its manager is collected before its
@@ -149,6 +159,18 @@ def solve(spec_path: str, fmt: str | None, output: str | None, init: InitMode, b
         return EXIT_UNREALIZABLE
     if synthesis is None:
         click.echo("Realizable.")
-    else:
-        write_output(WRITERS[fmt](synthesis.strategy), output)
+        return EXIT_OK
+    if check:
+        t1 = time.perf_counter()
+        with Progress() as progress:
+            outcome = verify(game, synthesis.strategy, init=init, reach=reach, progress=progress)
+        log(verbose, f"verify: {'ok' if outcome.ok else 'FAILED'}; {time.perf_counter() - t1:.3f} s")
+        if not outcome.ok:
+            click.echo("gr1patch: internal error: the synthesized strategy does not verify:", err=True)
+            click.echo(outcome.report(synthesis.strategy), err=True)
+            return EXIT_NEGATIVE
+    out = WRITERS[fmt](synthesis.strategy)
+    write_output(out, output)
+    if check and not reach and fmt in ("json", "aut"):
+        record(game, init, out)  # gr1patch patch need not check this file again
     return EXIT_OK

@@ -11,6 +11,7 @@ from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_spec
 from gr1patch.solver.formats import annotation_unknown, detect_format, read_strategy
 from gr1patch.solver.reachability import is_reach_strategy
+from gr1patch.solver.verified import record
 from gr1patch.solver.verify import mark_initial, verify as verify_strategy
 
 from .common import (
@@ -91,6 +92,8 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, reach: bo
     with Progress() as progress:
         result = verify_strategy(game, strategy, init=init, annotation=annotation, reach=reach,
                                  progress=progress)
+    if result.ok and annotation and not reach:
+        record(game, init, text)  # gr1patch patch need not check this input again
     if as_json:
         data = result.to_json(strategy)
         if note is not None:

@@ -60,7 +60,7 @@ MAX_ENTRIES = 32
 #: Fields of ``Game`` that hold one BDD, and those that hold a list of BDDs.
 _ONE = ("env_init", "sys_init", "env_trans", "sys_trans", "care", "care_next")
 _MANY = ("env_trans_parts", "sys_trans_parts", "env_goals", "sys_goals")
-_source_digest: str | None = None
+_source_digests: dict[tuple[str, ...], str] = {}
 
 
 def store_dir() -> Path | None:
@@ -265,6 +265,28 @@ def _rebuild(entry: dict, backend: str) -> tuple[Spec, Game]:
     return spec, game
 
 
+def game_digest(game: Game) -> str:
+    """SHA-256 of what a game means: its variables (side, name, domain, bits),
+    the bit order, and the initial conditions, transition relations, care
+    sets and goals as canonical node tables.  Two specs whose texts differ
+    but compile to the same functions (a spec and the same spec changed by
+    an ``.edc``, written out) have the same digest when their bit order is
+    the same; a differing order only makes them differ."""
+    h = hashlib.sha256()
+    bdd = game.bdd
+    h.update(repr([(side, v.name, v.low, v.high, v.is_bool, v.bits, v.pbits) for side, vs in (("env", game.env_vars), ("sys", game.sys_vars))
+                   for v in vs]).encode("utf-8", "surrogatepass"))
+    h.update(repr(sorted(bdd.vars, key=bdd.level_of_var)).encode("utf-8", "surrogatepass"))
+    table: list[tuple[str, int, int]] = []
+    ids: dict[int, int] = {}
+    roots = [_ref(getattr(game, f), table, ids) for f in ("env_init", "sys_init", "env_trans", "sys_trans",
+                                                            "care", "care_next")]
+    for f in ("env_goals", "sys_goals"):
+        roots.append([_ref(u, table, ids) for u in getattr(game, f)])
+    h.update(repr((roots, table)).encode("utf-8", "surrogatepass"))
+    return h.hexdigest()
+
+
 def _ref(u: Any, table: list[tuple[str, int, int]], ids: dict[int, int]) -> int:
     """Reference of ``u`` in ``table`` (adding its nodes, children first):
     1 is the constant true, -r the complement of r.  Iterative, since a
@@ -298,15 +320,21 @@ def _known(f: Any, ids: dict[int, int]) -> int:
 
 def _sources() -> str:
     """Digest of the front end's and the compiler's source and grammar files."""
-    global _source_digest
-    if _source_digest is None:
+    return source_digest(("gr1patch.grammar", "gr1patch.compiler"))
+
+
+def source_digest(packages: tuple[str, ...]) -> str:
+    """SHA-256 of the ``.py`` and ``.lark`` files of ``packages``: a key part
+    that makes another version of the code miss."""
+    if packages not in _source_digests:
         h = hashlib.sha256()
-        for package in ("gr1patch.grammar", "gr1patch.compiler"):
+        for package in packages:
+            h.update(package.encode("utf-8") + b"\0")
             for entry in sorted(files(package).iterdir(), key=lambda p: p.name):
                 if entry.name.endswith((".py", ".lark")):
                     h.update(entry.name.encode("utf-8") + b"\0" + entry.read_bytes())
-        _source_digest = h.hexdigest()
-    return _source_digest
+        _source_digests[packages] = h.hexdigest()
+    return _source_digests[packages]
 
 
 def _classes(module: Any) -> set[str]:
