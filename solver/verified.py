@@ -12,7 +12,7 @@ of one is the input of the next) then never pay the full check after the
 first.
 
 **Key.**  A SHA-256 of this record's version, a digest of the source of
-``grammar/``, ``compiler/`` and ``solver/`` (another version of the code
+``grammar/``, ``compiler/``, ``solver/`` and ``cli/`` (another version of the code
 misses), the initial-condition interpretation, the game's digest
 (``compiler.store.game_digest``: its variables, bit order and functions,
 not its text) and the exact strategy text: everything the verdict depends
@@ -43,7 +43,7 @@ from gr1patch.grammar.ast import InitMode
 
 VERSION = 1
 MAX_ENTRIES = 1000
-_CODE = ("gr1patch.grammar", "gr1patch.compiler", "gr1patch.solver")
+_CODE = ("gr1patch.grammar", "gr1patch.compiler", "gr1patch.solver", "gr1patch.cli")
 
 
 def _entry(game: Any, init: InitMode, strategy_text: str, directory: Path | None) -> Path | None:
