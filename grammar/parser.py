@@ -299,6 +299,11 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str, lark: Lark) -> SpecE
         if tok.type == "RPAR" and depth <= 0:
             found += " with no '(' open"
         message = f"expected {_expected_phrase(expected, section, found_header)}, found {found}"
+        if expected == {"INT"} and tok.type == "NAME" and last is not None and last.type in _COMPARISONS:
+            message += (
+                " (as in gr1c, a variable is compared only with a number, "
+                f"not with another variable such as '{tok}')"
+            )
         if section in ("ENVINIT", "SYSINIT") and tok.type in ("ALWAYS", "SEP_ALWAYS"):
             message = (
                 f"'[]' is not allowed in {section}: an initial condition is a plain formula "

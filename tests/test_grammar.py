@@ -239,6 +239,15 @@ def test_always_in_init_is_explained():
     assert (info.value.line, info.value.column) == (2, 12)
 
 
+def test_comparing_two_variables_is_explained():
+    with pytest.raises(SpecError) as info:
+        parse_spec("ENV: x [0,3];\nSYS: y [0,3];\nSYSTRANS: [](y' <= x);")
+    e = info.value
+    assert (e.line, e.column) == (3, 20)
+    assert e.message == ("expected a number, found 'x' (as in gr1c, a variable is compared only with a "
+                         "number, not with another variable such as 'x')")
+
+
 def test_warning_for_constant_outside_domain():
     spec = parse_spec("SYS: y [0,5];\nSYSGOAL: []<> y = 7 | y = 5;")
     (w,) = spec.warnings
