@@ -11,7 +11,7 @@ from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_spec_file
 from gr1patch.grammar.errors import InputError
 from gr1patch.solver.annotate import AnnotationError, recompute_annotation
-from gr1patch.solver.formats import WRITERS, check_variables, detect_format, read_strategy
+from gr1patch.solver.formats import WRITERS, check_variables, detect_format, not_a_strategy, read_strategy
 from gr1patch.solver.verify import mark_initial, verify
 
 from .common import EXIT_NEGATIVE, guarded, read_input, write_output
@@ -44,6 +44,8 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, 
     Exit 0, 1 when --recompute-annotation finds the strategy not winning, 2 on bad input.
     """
     text, name = read_input(strategy)
+    if text.strip() and detect_format(text) == "aut":
+        not_a_strategy(text, name)
     if text.strip() and detect_format(text) == "aut" and spec_path is None:
         raise InputError(
             "STRATEGY is in aut format, which does not name its variables: "

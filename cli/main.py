@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import gc
+import os
 import sys
 from importlib.metadata import PackageNotFoundError, version
 
 import click
 
-from .common import EXIT_BAD_INPUT
+from .common import EXIT_BAD_INPUT, EXIT_NEGATIVE
 
 
 def _version() -> str:
@@ -21,7 +22,8 @@ def _version() -> str:
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
              epilog="Environment: GR1PATCH_BDD (cudd|autoref), GR1PATCH_REORDER (auto|on|off); "
                     "GR1PATCH_CACHE=off, GR1PATCH_CACHE_DIR: the store of compiled games that "
-                    "synth, realizable, rg and patch share (default ~/.cache/gr1patch).  "
+                    "synth, realizable, rg and patch share (default ~/.cache/gr1patch); "
+                    "GR1PATCH_TRACEBACK=1: a traceback on an internal error.  "
                     "Exit codes: 0 success, 1 a negative answer, 2 bad input, 3 unrealizable.")
 @click.version_option(_version(), "--version", prog_name="gr1patch")
 def cli() -> None:
@@ -51,6 +53,16 @@ def main() -> None:
         sys.exit(e.exit_code)
     except click.exceptions.Exit as e:
         sys.exit(e.exit_code)
+    except MemoryError:
+        click.echo("gr1patch: error: out of memory", err=True)
+        sys.exit(EXIT_NEGATIVE)
+    except Exception as e:  # a bug: say so in one paragraph, not a traceback
+        if os.environ.get("GR1PATCH_TRACEBACK", "").strip() not in ("", "0"):
+            raise
+        click.echo(f"gr1patch: internal error: {type(e).__name__}: {e}\n"
+                   "This is a bug in gr1patch; please report it with the command line and its input "
+                   "files (GR1PATCH_TRACEBACK=1 shows the traceback).", err=True)
+        sys.exit(EXIT_NEGATIVE)
 
 
 # Each command lives in its own module; register it here.

@@ -331,7 +331,33 @@ def read_strategy(text: str, file: str = "<input>", spec: SpecLike = None) -> St
         strategy = read_json(text, file)
         check_variables(strategy, spec, file)
         return strategy
+    not_a_strategy(text, file)
     return read_aut(text, file, spec)
+
+
+_READ = "strategies are read from gr1c JSON or aut"
+_NOT_STRATEGIES = (
+    (re.compile(r"(strict\s+)?(di)?graph\b"),
+     f"this is a Graphviz DOT file; {_READ} (DOT is written for review only: write -t json or -t aut)"),
+    (re.compile(r"Strategy with \d+ nodes?\b|State \S+ with rgrad\b"),
+     f"this is the text format (-t txt); {_READ} (txt is written for review only: write -t json or -t aut)"),
+    (re.compile(r"(ENV|SYS|ENVINIT|SYSINIT|ENVTRANS|SYSTRANS|ENVGOAL|SYSGOAL)\s*:"),
+     f"this is a specification (.spc), not a strategy; {_READ}"),
+)
+
+
+def not_a_strategy(text: str, file: str) -> None:
+    """InputError when a text that is not JSON starts like a file of another
+    kind (DOT, txt, a spec): better than the aut reader's complaint about
+    its first line."""
+    for lineno, line in enumerate(text.splitlines(), 1):
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        for pattern, message in _NOT_STRATEGIES:
+            if pattern.match(stripped):
+                raise InputError(message, file, lineno, len(line) - len(line.lstrip()) + 1, text)
+        return
 
 
 def read_strategy_file(path: str | Path, spec: SpecLike = None) -> Strategy:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import gc
 import io
 
+import pytest
+
 from gr1patch.cli.common import Progress
 from gr1patch.cli.main import main
 from gr1patch.compiler import compile_spec
@@ -117,3 +119,33 @@ def test_the_command_collects_cyclic_garbage_less_often(monkeypatch):
         assert gc.get_threshold() == (200_000, 30, 30)
     finally:
         gc.set_threshold(*before)
+
+
+def _main_exit(monkeypatch, argv: list[str]) -> int:
+    before = gc.get_threshold()
+    monkeypatch.setattr("sys.argv", ["gr1patch", *argv])
+    try:
+        main()
+    except SystemExit as e:
+        return e.code
+    finally:
+        gc.set_threshold(*before)
+    return 0
+
+
+def test_an_internal_error_is_a_message_not_a_traceback(monkeypatch, capsys, tmp_path):
+    import gr1patch.cli.check as check_cli
+
+    def broken(*args, **kwargs):
+        raise KeyError("a bug")
+
+    monkeypatch.setattr(check_cli, "parse_spec", broken)
+    spec = tmp_path / "s.spc"
+    spec.write_text("SYS: x;\n")
+    monkeypatch.delenv("GR1PATCH_TRACEBACK", raising=False)
+    assert _main_exit(monkeypatch, ["check", str(spec)]) == 1
+    err = capsys.readouterr().err
+    assert "gr1patch: internal error: KeyError: 'a bug'" in err and "Traceback" not in err
+    monkeypatch.setenv("GR1PATCH_TRACEBACK", "1")
+    with pytest.raises(KeyError):
+        _main_exit(monkeypatch, ["check", str(spec)])

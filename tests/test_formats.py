@@ -514,3 +514,18 @@ def test_fast_readers_agree_with_careful_ones(fmt, data, monkeypatch) -> None:
     a, b = data.draw(st.sampled_from(spots))
     text = text[:a] + data.draw(st.sampled_from(TOKENS)) + text[b:]
     assert _outcome(text, "t", False, monkeypatch) == _outcome(text, "t", True, monkeypatch)
+
+
+@pytest.mark.parametrize("writer, kind", [(write_dot, "Graphviz DOT"), (write_txt, "text format")])
+def test_review_formats_are_named_when_read_as_strategies(writer, kind) -> None:
+    with pytest.raises(InputError) as info:
+        read_strategy(writer(small()), "s.out", VARS)
+    assert kind in info.value.message and "-t json or -t aut" in info.value.message
+    assert (info.value.line, info.value.column) == (1, 1)
+
+
+def test_a_spec_given_as_the_strategy_is_named() -> None:
+    with pytest.raises(InputError) as info:
+        read_strategy("# a comment\n\n  ENV: x;\nSYS: y;\n", "s.spc", VARS)
+    assert "this is a specification (.spc), not a strategy" in info.value.message
+    assert (info.value.line, info.value.column) == (3, 3)
