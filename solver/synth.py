@@ -177,8 +177,11 @@ def synthesize(
     return SynthesisResult(strategy, real, stats, timings)
 
 
-def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int, env_moves: Any) -> Any:
-    """The moves of ``moves`` (over env', sys') into the least rank reachable per env move.
+def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int,
+                      env_moves: Any) -> tuple[Any, list[tuple[int, Any]]]:
+    """(the moves of ``moves`` (over env', sys') into the least rank reachable
+    per env move, [(r, the env moves whose least rank is r)]); (False, [])
+    when some env move of ``env_moves`` has no move into ``target[limit]``.
 
     For every env move the least r <= ``limit`` with a sys move into
     ``target[r]`` is found on the monotone sets ``E(r) = exists sys'. moves
@@ -204,9 +207,10 @@ def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int, env
         return u
 
     best = false
+    classes: list[tuple[int, Any]] = []
     top = e(limit)
     if (env_moves & ~top) != false:
-        return false
+        return false, classes
     # (lo, E(lo), hi, E(hi)): the env moves first covered in lo < r <= hi
     # are E(hi) & ~E(lo); lo == -1 stands for "nothing covered".
     stack: list[tuple[int, Any, int, Any]] = []
@@ -221,13 +225,15 @@ def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int, env
         if elo == ehi:
             continue
         if hi - lo == 1:
-            best |= target[hi] & (ehi & ~elo)
+            first = ehi & ~elo
+            best |= target[hi] & first
+            classes.append((hi, first))
             continue
         mid = (lo + hi) // 2
         emid = e(mid)
         stack.append((mid, emid, hi, ehi))
         stack.append((lo, elo, mid, emid))
-    return moves & best
+    return moves & best, classes
 
 
 def build_automaton(
@@ -261,15 +267,26 @@ def build_automaton(
     # Per mode, the primed states that have a node of that mode.
     known = [false] * len(ranks)
 
-    def node_for(state: tuple[int, ...], mode: int) -> int:
+    def node_for(state: tuple[int, ...], mode: int, classes: list[tuple[int, Any]] | None = None) -> int:
+        """The node of (state, mode), made if new.  ``classes``: those of the
+        ``_least_rank_moves`` that chose ``state`` as a successor, where its
+        rank is the r of its env move's class (it lies in ``target[r]``, and
+        no move for that env move reaches rank r - 1), which saves the
+        bisection of ``rank_of``."""
         key = (state, mode)
         i = ids.get(key)
         if i is None:
             i = len(strategy.nodes)
             ids[key] = i
-            rgrad = ranks[mode].rank_of(game, game.state_cube(state))
+            primed = game.state_cube(state, primed=True)
+            if classes is None:
+                rgrad = ranks[mode].rank_of(game, game.state_cube(state))
+            elif len(classes) == 1:
+                rgrad = classes[0][0]
+            else:
+                rgrad = next(r for r, env in classes if (primed & env) != false)
             strategy.nodes.append(Node(state, mode, rgrad, False))
-            known[mode] = known[mode] | game.state_cube(state, primed=True)
+            known[mode] = known[mode] | primed
             queue.append(i)
         return i
 
@@ -299,7 +316,7 @@ def build_automaton(
             if env_moves == false:
                 continue  # the environment has no legal move: no successors
             moves = env_moves & game.restrict(game.sys_trans, assign)
-            good = _least_rank_moves(game, moves, target, limit, env_moves)
+            good, classes = _least_rank_moves(game, moves, target, limit, env_moves)
             if good == false:
                 raise AssertionError(
                     f"internal error: no winning move from state {node.state} (mode {mode}) "
@@ -307,7 +324,7 @@ def build_automaton(
                 )
             succ = choose(good, good & known[mode])
             succ.sort()
-            node.trans = [node_for(s, mode) for s in succ]
+            node.trans = [node_for(s, mode, classes) for s in succ]
     finally:
         choose.clear()
         set_reordering(bdd, reorder)
