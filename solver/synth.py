@@ -266,6 +266,10 @@ def build_automaton(
     choose = game.successor_chooser()
     # Per mode, the primed states that have a node of that mode.
     known = [false] * len(ranks)
+    # The env moves from a state depend only on the current bits ENVTRANS
+    # reads (on gridworlds, the obstacle's): one cofactor per their values.
+    env_bits = sorted(bdd.support(game.env_trans) & set(game.x_bits + game.y_bits))
+    env_cofactors: dict[tuple[bool, ...], Any] = {}
 
     def node_for(state: tuple[int, ...], mode: int, classes: list[tuple[int, Any]] | None = None) -> int:
         """The node of (state, mode), made if new.  ``classes``: those of the
@@ -312,7 +316,10 @@ def build_automaton(
             # Least-rank successors: a goal state may move anywhere in Z; any
             # other state never needs more than its own rank.
             limit = len(target) - 1 if node.rgrad == 0 or mode != node.mode else node.rgrad
-            env_moves = game.restrict(game.env_trans, assign)
+            env_key = tuple([assign[b] for b in env_bits])
+            env_moves = env_cofactors.get(env_key)
+            if env_moves is None:
+                env_moves = env_cofactors[env_key] = game.restrict(game.env_trans, assign)
             if env_moves == false:
                 continue  # the environment has no legal move: no successors
             moves = env_moves & game.restrict(game.sys_trans, assign)
