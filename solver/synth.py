@@ -177,6 +177,10 @@ def synthesize(
     return SynthesisResult(strategy, real, stats, timings)
 
 
+#: Least limit from which ``_least_rank_moves`` gallops down before bisecting.
+GALLOP_FROM = 16
+
+
 def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int,
                       env_moves: Any) -> tuple[Any, list[tuple[int, Any]]]:
     """(the moves of ``moves`` (over env', sys') into the least rank reachable
@@ -185,15 +189,17 @@ def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int,
 
     For every env move the least r <= ``limit`` with a sys move into
     ``target[r]`` is found on the monotone sets ``E(r) = exists sys'. moves
-    & target[r]``: galloping down from ``limit`` (r = limit - 1, limit - 3,
-    limit - 7, ...) until E is empty, then bisecting each interval over
-    which E grows, so only the ranks where E grows are pinned down and the
-    cost is per node (a few relational products), not per env move.  The
-    least ranks mostly lie a few ranks below the limit: against plain
-    bisection from [0, limit] this takes 6.9 instead of 11.5 products per
-    node on an open 128x128 gridworld (6.6 instead of 9.2 on gr1c's
-    ``jit/2trolls``), and finds the same ranks.  ``E(limit)`` must cover
-    ``env_moves``.
+    & target[r]`` by bisecting the intervals over which E grows, so only
+    the ranks where E grows are pinned down and the cost is per node (a few
+    relational products), not per env move.  From a node's own rank (the
+    limit of a non-goal node) the least ranks mostly lie a few ranks below
+    it, so with a limit of at least ``GALLOP_FROM`` below the top rank the
+    search first gallops down (r = limit - 1, limit - 3, limit - 7, ...)
+    until E is empty.  Products per node, bisection alone -> this rule: an
+    open 128x128 gridworld 11.5 -> 6.9, gr1c's ``jit/2trolls`` 9.2 -> 6.7,
+    ``jit/1troll`` 7.9 -> 6.5, arbiter(10) 5.3 -> 5.3, lift(10) 3.5 -> 3.5
+    (galloping always: 6.4 and 3.9 on the last two).  The ranks found are
+    the same.  ``E(limit)`` must cover ``env_moves``.
     """
     bdd = game.bdd
     false = bdd.false
@@ -214,12 +220,15 @@ def _least_rank_moves(game: Game, moves: Any, target: list[Any], limit: int,
     # (lo, E(lo), hi, E(hi)): the env moves first covered in lo < r <= hi
     # are E(hi) & ~E(lo); lo == -1 stands for "nothing covered".
     stack: list[tuple[int, Any, int, Any]] = []
-    hi, ehi, step = limit, top, 1
-    while ehi != false:
-        lo = hi - step
-        elo = e(lo) if lo >= 0 else false
-        stack.append((max(lo, -1), elo, hi, ehi))
-        hi, ehi, step = lo, elo, 2 * step
+    if limit < GALLOP_FROM or limit == len(target) - 1:
+        stack.append((-1, false, limit, top))
+    else:
+        hi, ehi, step = limit, top, 1
+        while ehi != false:
+            lo = hi - step
+            elo = e(lo) if lo >= 0 else false
+            stack.append((max(lo, -1), elo, hi, ehi))
+            hi, ehi, step = lo, elo, 2 * step
     while stack:
         lo, elo, hi, ehi = stack.pop()
         if elo == ehi:
