@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import operator
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any, Callable, Iterable
 
 import networkx as nx
@@ -369,9 +370,12 @@ class _Checker:
     def edges(self) -> None:
         """Successor ids that are nodes (every node: no BDD work)."""
         nodes, n = self.nodes, len(self.nodes)
+        transes = list(map(_TRANS, nodes))
+        if _all_node_ids(transes, n):
+            self.succs = transes
+            return
         succs = []
-        for i, node in enumerate(nodes):
-            trans = node.trans
+        for i, trans in enumerate(transes):
             if _node_ids(trans, n):
                 succs.append(trans)
                 continue
@@ -749,6 +753,19 @@ def _duplicates(keys: list) -> set:
     return dup
 
 
+_TRANS = operator.attrgetter("trans")
+
+
+def _all_node_ids(transes: list, n: int) -> bool:
+    """Every list of ``transes`` holds only plain ints in 0..n-1: ``_node_ids``
+    of each, in a few passes at C speed over all of them (a big automaton
+    has millions of edges)."""
+    if set(map(type, transes)) - {list}:
+        return False
+    flat = list(chain.from_iterable(transes))
+    return not flat or (set(map(type, flat)) == {int} and min(flat) >= 0 and max(flat) < n)
+
+
 def _node_ids(trans: Any, n: int) -> bool:
     """``trans`` is a list of plain ints in 0..n-1 (checked at C speed: the
     common case; anything else gets a look item by item)."""
@@ -883,8 +900,9 @@ def verify_local(
     else:
         match = [get(k) for k in new_keys]
 
-    old_succs = [n.trans if _node_ids(n.trans, n_old)
-                 else [j for j in n.trans if isinstance(j, int) and 0 <= j < n_old] for n in old]
+    old_trans = list(map(_TRANS, old))
+    old_succs = old_trans if _all_node_ids(old_trans, n_old) else [
+        t if _node_ids(t, n_old) else [j for j in t if isinstance(j, int) and 0 <= j < n_old] for t in old_trans]
     old_reach: set[int] = {u for u, n in enumerate(old) if n.initial}
     stack = list(old_reach)
     while stack:
@@ -935,11 +953,18 @@ def verify_local(
         # kept their order, so did each edge between two of them, and only
         # the edges into touched nodes need a look.
         kept = _rank_order_kept(new, old, match, touched)
+        # Otherwise (a patch may shift the ranks of a mode's kept nodes by
+        # different amounts) an edge whose two ends moved by the same amount
+        # kept its order, and only the others are compared.
+        shift = _rank_shifts(new, old, match)
         for v, node in enumerate(new):
             if v in touched or (kept and touched.isdisjoint(c.succs[v])):
                 continue
             o = old[match[v]]  # untouched: matched
+            sv = shift[v]
             for w in c.succs[v]:
+                if sv is not None and shift[w] == sv:
+                    continue
                 x = match[w]
                 ow = old[x] if x is not None else None
                 if ow is None or _cmp(node.rgrad, new[w].rgrad) != _cmp(o.rgrad, ow.rgrad):
@@ -1019,6 +1044,18 @@ def _rank_order_kept(new: list, old: list, match: list, touched: set[int]) -> bo
             if (b1 != b2) if a1 == a2 else (b1 >= b2):
                 return False
     return True
+
+
+def _rank_shifts(new: list, old: list, match: list) -> list[int | None]:
+    """Per new node, its ``rgrad`` minus its old node's (None when unmatched
+    or not both plain integers)."""
+    out: list[int | None] = [None] * len(new)
+    for v, u in enumerate(match):
+        if u is not None:
+            a, b = new[v].rgrad, old[u].rgrad
+            if type(a) is int and type(b) is int:
+                out[v] = a - b
+    return out
 
 
 def _cmp(a, b) -> int:
