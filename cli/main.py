@@ -22,7 +22,8 @@ def _version() -> str:
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
              epilog="Environment: GR1PATCH_BDD (cudd|autoref), GR1PATCH_REORDER (auto|on|off); "
                     "GR1PATCH_CACHE=off, GR1PATCH_CACHE_DIR: the store of compiled games that "
-                    "synth, realizable, rg and patch share (default ~/.cache/gr1patch); "
+                    "synth, realizable, rg and patch share, and the record of verified strategies "
+                    "(default ~/.cache/gr1patch); "
                     "GR1PATCH_TRACEBACK=1: a traceback on an internal error.  "
                     "Exit codes: 0 success, 1 a negative answer, 2 bad input, 3 unrealizable.")
 @click.version_option(_version(), "--version", prog_name="gr1patch")

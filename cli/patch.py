@@ -75,7 +75,9 @@ def patch(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: s
     local mu-calculus formula of the paper; N grows when the local problem
     is lost there.  STRATEGY may be gr1c's: its reach annotation (another
     convention) is recomputed to Definition 1 first, which is said on
-    stderr.  The result is verified (--verify) before it is written.  Exit 0
+    stderr.  STRATEGY is verified in full first, unless gr1patch verify,
+    synth --verify or an earlier patch accepted this very file for this
+    game.  The result is verified (--verify) before it is written.  Exit 0
     with the patched strategy, 1 if no patch exists (the message names the
     goal mode and why), 2 on bad input.
     """
