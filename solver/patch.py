@@ -501,24 +501,33 @@ def patch(
     local), ``"full"`` with the full ``verify``, False not at all.
     ``progress`` (see ``fixpoint.Stats``) is told each phase.
     """
+    t_start = time.perf_counter()
     if progress is not None:
         progress(lambda: f"patch: indexing the strategy ({len(strategy.nodes):,} nodes)")
     strategy = one_node_per_key(strategy)
     index = _Index(strategy)
-    result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check, progress)
+    # Part of the patch's time (report "index", in "total"), which a
+    # PatchSession pays once for all its steps.
+    indexing = time.perf_counter() - t_start
+    result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check, progress,
+                                     t_start, indexing)
     return result, changed, report
 
 
-def _patch(game, strategy, index: _Index, changes, max_grow, init, check, progress=None):
-    """The patch step on ``index`` (edited in place on success)."""
-    t_start = time.perf_counter()
+def _patch(game, strategy, index: _Index, changes, max_grow, init, check, progress=None,
+           t_start: float | None = None, indexing: float | None = None):
+    """The patch step on ``index`` (edited in place on success); ``t_start``:
+    when the step began (default now), ``indexing``: of that, the time
+    spent building ``index``."""
+    if t_start is None:
+        t_start = time.perf_counter()
     bdd = game.bdd
     reorder = bdd.configure()["reordering"]
     if reorder:
         set_reordering(bdd, False)
     try:
         return _patch_body(game, strategy, index, changes, max_grow, init, check, t_start,
-                           progress or _quiet)
+                           progress or _quiet, indexing)
     finally:
         if reorder:
             set_reordering(bdd, True)
@@ -528,8 +537,11 @@ def _quiet(message: Callable[[], str]) -> None:
     """No progress to show."""
 
 
-def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, progress):
+def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, progress, indexing=None):
     report = PatchReport(changes=len(changes.changes), nodes_before=len(index.nodes))
+    if indexing is not None:
+        report.timings["index"] = indexing
+    t_setup = time.perf_counter()
     progress(lambda: "patch: applying the changes, finding the affected nodes")
     stats = Stats()
     c = coder(game)
@@ -537,7 +549,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
     region_states = list(dict.fromkeys(changes.neighbourhood))
     region = c.states_bdd(region_states) & game.care
     report.n_states_initial = game.count(region)
-    report.timings["setup"] = time.perf_counter() - t_start
+    report.timings["setup"] = time.perf_counter() - t_setup
 
     t0 = time.perf_counter()
     cond1, cond2, dropped = _affected(game, changed, index)

@@ -85,6 +85,12 @@ def test_bundled_example_needs_growth_and_max_grow_zero_fails():
         patch(game, strategy, changes, max_grow=0)
     # Enough growth steps succeed.
     patch(game, strategy, changes, max_grow=report.grow_steps)
+    # The report's phases, indexing the strategy included, add up to its total.
+    t = report.timings
+    assert list(t)[:5] == ["index", "setup", "affected", "local", "merge"]
+    assert sum(t[k] for k in ("index", "setup", "affected", "local", "merge")) <= t["total"]
+    session = PatchSession(game, strategy)
+    assert "index" not in session.apply(changes).timings  # prepared once, before the step
 
 
 # ------------------------------------------------- random paper-style gridworlds
