@@ -12,8 +12,8 @@ of one is the input of the next) then never pay the full check after the
 first.
 
 **Key.**  A SHA-256 of this record's version, a digest of the source of
-``grammar/``, ``compiler/``, ``solver/`` and ``cli/`` (another version of the code
-misses), the initial-condition interpretation, the game's digest
+``grammar/``, ``compiler/``, ``solver/`` and ``cli/`` (another version of
+the code misses), the initial-condition interpretation, the game's digest
 (``compiler.store.game_digest``: its variables, bit order and functions,
 not its text) and the exact strategy text: everything the verdict depends
 on, and no file name.  Keying on the game rather than the spec text is
@@ -35,7 +35,6 @@ from __future__ import annotations
 import hashlib
 import os
 from pathlib import Path
-
 from typing import Any
 
 from gr1patch.compiler.store import game_digest, source_digest, store_dir
@@ -47,6 +46,7 @@ _CODE = ("gr1patch.grammar", "gr1patch.compiler", "gr1patch.solver", "gr1patch.c
 
 
 def _entry(game: Any, init: InitMode, strategy_text: str, directory: Path | None) -> Path | None:
+    """The entry's path for this key (see the module docstring), or None with no store."""
     directory = store_dir() if directory is None else directory
     if directory is None:
         return None
@@ -91,6 +91,7 @@ def recorded(game: Any, init: InitMode, strategy_text: str, directory: Path | No
 
 
 def _evict(directory: Path) -> None:
+    """Keep the ``MAX_ENTRIES`` most recently used entries."""
     dated = []
     for p in directory.iterdir():
         try:

@@ -4,6 +4,7 @@ what misses, and how ``synth --verify``, ``verify`` and ``patch`` use it."""
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -64,6 +65,21 @@ def test_a_record_is_for_that_text_game_and_init(store):
     assert not recorded(game, InitMode.ALL_INIT, "text")
     assert not recorded(game_of(TOGGLE.replace("x = 2);", "x = 1);")), InitMode.ALL_ENV_EXIST_SYS_INIT, "text")
     assert not recorded(game_of(TOGGLE.replace("x [0,2]", "x [0,3]")), InitMode.ALL_ENV_EXIST_SYS_INIT, "text")
+
+
+def test_least_recently_used_entries_go(store, monkeypatch):
+    import gr1patch.solver.verified as verified
+
+    monkeypatch.setattr(verified, "MAX_ENTRIES", 2)
+    game, init = game_of(TOGGLE), InitMode.ALL_ENV_EXIST_SYS_INIT
+    for text in ("a", "b"):
+        assert record(game, init, text)
+    entries = list((store / "verified").iterdir())
+    for k, p in enumerate(entries):  # both used long ago
+        os.utime(p, (1000 + k, 1000 + k))
+    assert recorded(game, init, "a")  # a hit is a use: now "b" is the oldest
+    assert record(game, init, "c")
+    assert recorded(game, init, "a") and recorded(game, init, "c") and not recorded(game, init, "b")
 
 
 def test_turned_off_nothing_is_recorded(store, monkeypatch):
