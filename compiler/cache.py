@@ -30,7 +30,7 @@ def compile_text(
     reorder: bool | None = None,
 ) -> tuple[Spec, Game]:
     """(spec, game) of a spec text, parsed and compiled at most once per process."""
-    key = (hashlib.sha256(text.encode("utf-8")).hexdigest(), file, init, backend, reorder)
+    key = _key(text, file, init, backend, reorder)
     hit = _cache.get(key)
     if hit is not None:
         _cache.move_to_end(key)
@@ -43,5 +43,20 @@ def compile_text(
     return entry
 
 
+def forget(
+    text: str,
+    file: str = "<string>",
+    init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
+    backend: str | None = None,
+    reorder: bool | None = None,
+) -> None:
+    """Drop the entry of this text, if any: the next ``compile_text`` compiles it anew."""
+    _cache.pop(_key(text, file, init, backend, reorder), None)
+
+
 def clear() -> None:
     _cache.clear()
+
+
+def _key(text: str, file: str, init: InitMode, backend: str | None, reorder: bool | None) -> tuple:
+    return (hashlib.sha256(text.encode("utf-8")).hexdigest(), file, init, backend, reorder)

@@ -11,14 +11,17 @@ two ways to a strategy for the changed spec, each timed in-process with
 - **patch cached**: the same, but the original's compiled game comes from
   ``compiler.cache.compile_text``, filled by the nominal synthesis (the
   product path: patch right after synth in one process),
-  (``check=False``; the nominal strategy is the in-memory one);
+  (``check=False``; the nominal strategy is the in-memory one).  Each run
+  is the first patch on a freshly compiled and synthesized game, so no
+  run profits from the memos an earlier patch left on it;
 - **patch stored**: the same, but the compiled game is read from the
   on-disk store (``compiler.store``, in a temp dir), which the nominal
   synthesis filled: the command-line path, ``gr1patch synth`` then
   ``gr1patch patch`` in another process;
 
 and the *warm* times, with the compiled games in memory: ``synthesize`` on
-the compiled changed game vs ``patch`` on the compiled original game.  Both
+the compiled changed game vs ``patch`` on the compiled original game, each
+run on a copy of the game with empty memos (same BDDs).  Both
 results are verified against the compiled changed spec, outside the timed
 regions.
 
@@ -39,12 +42,12 @@ import math
 import statistics
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 from typing import Callable, Iterable, Optional
 
-from gr1patch.compiler import compile_spec
-from gr1patch.compiler.cache import compile_text
+from gr1patch.compiler import Game, compile_spec
+from gr1patch.compiler.cache import compile_text, forget
 from gr1patch.compiler.store import load_or_compile
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.grammar.errors import InputError
@@ -201,6 +204,12 @@ def _cold_patch(text: str, edc: str, strategy) -> dict:
 
 
 def _cached_patch(text: str, edc: str, strategy) -> dict:
+    # As in the product path, this is the first patch after the nominal
+    # synthesis compiled the game: a patch run before on the same game
+    # would have filled the per-game memos (cubes of N's states, minterm
+    # walks) and made it look cheaper than it is.
+    forget(text, "<nominal>")
+    synthesize(compile_text(text, "<nominal>")[1])
     t0 = time.perf_counter()
     spec, game = compile_text(text, "<nominal>")
     changes = parse_edc(edc, spec, "<block.edc>")
@@ -233,9 +242,13 @@ def _refused(text: str, edc: str, strategy) -> str:
     return f"{UNREALIZABLE}, but the patch returned a strategy"
 
 
-def _timed(fn: Callable[[], object]) -> dict:
+def _timed_on(game: Game, fn: Callable[[Game], object]) -> dict:
+    """``fn`` on a copy of ``game`` with the same BDDs and empty memos, so
+    that a warm run never reuses what an earlier run of the same step
+    cached on the game (both sides alike)."""
+    fresh = replace(game, timings={})
     t0 = time.perf_counter()
-    out = fn()
+    out = fn(fresh)
     return {"total": time.perf_counter() - t0, "result": out}
 
 
@@ -299,8 +312,8 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         stage = "warm runs"
         changed_game = compile_spec(parse_spec(b.changed_spec_text, "<changed>"))
         changes = parse_edc(b.edc_text, spec, "<block.edc>")
-        gw = _median_runs(lambda: _timed(lambda: synthesize(changed_game)), repeat)
-        pw = _median_runs(lambda: _timed(lambda: patch(game, nominal, changes, check=False)), repeat)
+        gw = _median_runs(lambda: _timed_on(changed_game, synthesize), repeat)
+        pw = _median_runs(lambda: _timed_on(game, lambda g: patch(g, nominal, changes, check=False)), repeat)
         t.global_warm, t.patch_warm = gw["total"], pw["total"]
         t.pre_global = gw["result"].stats.pre_calls
         t.pre_patch = pw["result"][2].pre_calls

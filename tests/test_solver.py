@@ -260,6 +260,17 @@ def test_compile_text_caches_by_exact_text():
     assert b is not a and b[0] == a[0]
 
 
+def test_forget_drops_one_compiled_text():
+    from gr1patch.compiler.cache import clear, compile_text, forget
+
+    clear()
+    a = compile_text(COUNTER, "c.spc")
+    b = compile_text(COUNTER + "\n# edited\n", "c.spc")
+    forget(COUNTER, "c.spc")
+    assert compile_text(COUNTER, "c.spc") is not a
+    assert compile_text(COUNTER + "\n# edited\n", "c.spc") is b
+
+
 @pytest.mark.parametrize("choice", ["auto", "on", "off"])
 def test_cli_reorder_choices_give_verified_strategies(tmp_path, choice, monkeypatch):
     monkeypatch.delenv("GR1PATCH_REORDER", raising=False)
