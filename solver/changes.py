@@ -73,6 +73,7 @@ class StateCoder:
     manager and variable layout (shared by a game and its changed games)."""
 
     MAX_CUBES = 1 << 17
+    SMALL_SET = 64
 
     def __init__(self, game: Game):
         self.bdd = game.bdd
@@ -132,13 +133,20 @@ class StateCoder:
         the value sets, cheap), and each factor that is not a product is
         built bottom-up over a trie with equal suffix sets shared
         (hash-consing), so the cost is a few BDD operations per distinct
-        factor, not one cube per state."""
+        factor, not one cube per state.  Up to ``SMALL_SET`` states, the
+        cubes of the states (cached, and mostly built already for the nodes
+        they belong to) are or-ed instead: 3x cheaper for so few."""
         n = len(self.vars)
         distinct = set(states)
         if not distinct:
             return self.false
         if n == 0:
             return self.true
+        if len(distinct) <= self.SMALL_SET:
+            u = self.false
+            for s in distinct:
+                u = u | self.cube(s)
+            return u
         return self._factor(distinct, 0)
 
     def _factor(self, states: set[tuple[int, ...]], k0: int) -> Any:

@@ -103,6 +103,9 @@ from .verify import verify, verify_local
 #: Up to this many nodes, finding the nodes in a large state set scans them
 #: (one BDD operation each) instead of building the BDD of their states.
 SCAN_NODES = 512
+#: A state looked up in the index costs this many times less than a node's
+#: state checked against a BDD (a dict lookup against a cube and an AND).
+LOOKUPS_PER_CHECK = 16
 
 #: A PatchSession multiplies the ranks by this when it starts, leaving room
 #: for the local ranks of later patches between existing ranks.
@@ -239,6 +242,7 @@ class _Local:
     step: int = 1  # local rank l -> RA2 m_* + l * step
     best: Any = None  # the least-rank move relation (see least_rank_relation)
     iterates: GoalIterates | None = None
+    solved_exits: Any = None  # the exits ``iterates`` were computed for
     new_goals: Any = None  # goal states without a node that count as exits (see _solve_with_new_goals)
     seed_nodes: list[int] = field(default_factory=list)
     goal_moves: dict[int, list[tuple[int, ...]]] = field(default_factory=dict)
@@ -275,6 +279,8 @@ class _LocalGame:
         self.xp, self.yp = set(changed.xp_bits), set(changed.yp_bits)
         self.cur = set(changed.x_bits + changed.y_bits)
         self._succ: MintermEnumerator | None = None
+        self._moves: Any = None
+        self._region_nodes: list[int] | None = None
         self._choose: Callable[..., list[tuple[int, ...]]] | None = None
         if backend_name(bdd) == "cudd":
             from dd.cudd import and_exists as rel_prod
@@ -316,6 +322,19 @@ class _LocalGame:
         return sorted(tuple(low + ((c >> off) & mask) for off, mask, low in fields)
                       for c in self._succ.codes(moves))
 
+    def nodes_in_region(self, index: "_Index") -> list[int]:
+        """The nodes whose state lies in N; the index must not change
+        meanwhile (the merge, which changes it, comes after the last use)."""
+        if self._region_nodes is None:
+            self._region_nodes = index.nodes_in(self.game, self.region, self.region_states)
+        return self._region_nodes
+
+    def moves(self) -> Any:
+        """The moves of N, env and sys TRANS together (over current and next bits)."""
+        if self._moves is None:
+            self._moves = self.env & self.sys
+        return self._moves
+
     def least_rank_relation(self, upto_primed: list[Any]) -> Any:
         """The moves of the local game into the least rank reachable, for every
         state of N and env move at once: with E_r = exists sys'. T & rank<=r',
@@ -324,7 +343,7 @@ class _LocalGame:
         state, what the synthesis's per-node search with limit r returns,
         for a fixed number of relational products per rank instead of a
         bisection per node."""
-        moves = self.env & self.sys
+        moves = self.moves()
         covered = self.false
         best = self.false
         for target in upto_primed:
@@ -401,7 +420,7 @@ class _Index:
             return []
         if states is None and game.count(u) <= len(self.nodes):
             states = c.states(u)
-        elif states is None or len(states) > len(self.nodes):
+        elif states is None or len(states) > LOOKUPS_PER_CHECK * len(self.nodes):
             if self.node_states is None and len(self.nodes) <= SCAN_NODES:
                 false = c.false
                 return [i for i, n in enumerate(self.nodes) if (c.cube(n.state) & u) != false]
@@ -472,9 +491,9 @@ def _grow(game: Game, local: _LocalGame, index: _Index, affected_states: Any) ->
     is closed under successors, so the local problem is as large as it gets
     for the entries it has."""
     bdd, region = game.bdd, local.region
-    post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.env & local.sys))
+    post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.moves()))
     nodes, preds = index.nodes, index.preds
-    pred_states = {nodes[u].state for v in index.nodes_in(game, region, local.region_states) for u in preds[v]}
+    pred_states = {nodes[u].state for v in local.nodes_in_region(index) for u in preds[v]}
     return (region | post | local.coder.states_bdd(pred_states) | affected_states) & game.care
 
 
@@ -843,7 +862,16 @@ def _solve_local(local: _LocalGame, problem: _Local, stats: Stats, earlier: dict
     problem.iterates = it
     problem.iterations = len(it.y)
     problem.win = it.y[-1] if it.y else local.false
-    problem.ranks = ranking(local.game, local.game.care, problem.exits, it)
+    problem.ranks = None  # read off the iterates by _ranks, once this N is the one that worked
+    problem.solved_exits = problem.exits
+
+
+def _ranks(local: _LocalGame, problem: _Local) -> Ranking:
+    """The partial reach annotation of Theorem 4 for a solved problem: only
+    the merge needs it, so a problem lost on a smaller N never pays for it."""
+    if problem.ranks is None:
+        problem.ranks = ranking(local.game, local.game.care, problem.solved_exits, problem.iterates)
+    return problem.ranks
 
 
 def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict[int, tuple],
@@ -854,7 +882,7 @@ def _solve(local: _LocalGame, index: _Index, U, goal_nodes, stats, earlier: dict
     bdd = local.bdd
     c = local.coder
     region = local.region
-    region_nodes = index.nodes_in(local.game, region, local.region_states)
+    region_nodes = local.nodes_in_region(index)
     locals_: dict[int, _Local] = {}
     repaired = frozenset(goal_nodes)
     problems = {mode: _mode_problem(local, index, mode, region, region_nodes, affected_nodes, repaired, removed,
@@ -965,7 +993,7 @@ def _kept_states(local: _LocalGame, index: _Index, problems: dict[int, _Local], 
     """Per mode, the states of its nodes that the patch keeps, among the
     nodes in N and one step from it: where a new goal node may go."""
     game, bdd = local.game, local.bdd
-    post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.env & local.sys))
+    post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.moves()))
     by_mode: list[set] = [set() for _ in game.sys_goals]
     for v in index.nodes_in(game, local.region | post):
         n = index.nodes[v]
@@ -1090,7 +1118,7 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
     # scans the mode's nodes, is rare.
     shift: dict[int, int] = {}
     for mode, p in locals_.items():
-        m_local = len(p.ranks.upto) - 1
+        m_local = len(_ranks(local, p).upto) - 1
         shift[mode] = 0
         if p.m_star is None:
             p.step = RANK_SPACING

@@ -9,7 +9,7 @@ from hypothesis import given, settings, strategies as st
 
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
-from gr1patch.solver.changes import apply_changes, coder
+from gr1patch.solver.changes import StateCoder, apply_changes, coder
 
 SPEC = """
 ENV: a [0,2] b;
@@ -42,6 +42,10 @@ def test_states_bdd_is_exactly_the_set(game, states, product):
     u = coder(game).states_bdd(list(states) + list(states))
     assert members(game, u) == set(states)
     assert game.count(u) == len(states)
+    # Built over the trie (the path of sets larger than SMALL_SET), the same BDD.
+    tries = StateCoder(game)
+    tries.SMALL_SET = 0
+    assert tries.states_bdd(states) == u
 
 
 def test_states_bdd_of_nothing_is_false(game):
