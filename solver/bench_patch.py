@@ -6,7 +6,9 @@ strategy, then, per run, a new static obstacle on a cell the strategy
 visits with the 3x3 N around it, patched warm (compiled game in memory)
 through :class:`PatchSession` (the index is kept; ``check=False``, the
 result is verified outside the timed region).  Each run patches a fresh
-session on the nominal strategy, so every run does the same work; the
+session on the nominal strategy and a copy of the compiled game with
+empty memos, so every run does the same work, none of it cached by an
+earlier run; the
 median over runs is reported per size, and the ratio of each size to the
 smallest.  Target: 256x256 within 2x of 32x32 (cost grows with N, not
 with the world).
@@ -16,7 +18,7 @@ from __future__ import annotations
 
 import statistics
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from gr1patch.compiler.cache import compile_text
 from gr1patch.grammar import parse_edc
@@ -72,7 +74,9 @@ def run_size(size: int, runs: int = 7, blocks: int = 5) -> SizeResult:
             # copy of the automaton) is built outside the timed step.  A copy
             # made here would be freed inside the timed step when the first
             # apply replaces it: O(nodes) of deallocation, not patch work.
-            session = PatchSession(game, nominal)
+            # A copy of the game with empty memos (same BDDs): a run must not
+            # reuse the cubes an earlier run of the same block cached on it.
+            session = PatchSession(replace(game, timings={}), nominal)
             session.prepare()
             t = time.perf_counter()
             report = session.apply(changes, check=False)
