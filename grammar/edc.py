@@ -157,6 +157,16 @@ _WELL_FORMED = re.compile(rf"(?:{_LINE}\n)*", re.ASCII)
 
 
 @lru_cache(maxsize=32)
+def _state_block(n: int) -> re.Pattern:
+    """Leading lines, each blank or exactly ``n`` integers, then maybe a comment."""
+    state = rf"-?[0-9]+(?:{_BLANK}+-?[0-9]+){{{n - 1}}}"
+    return re.compile(rf"(?:{_BLANK}*(?:{state}{_BLANK}*)?(?:#[^\n]*)?\n)*", re.ASCII)
+
+
+_COMMENT = re.compile(r"#[^\n]*")
+
+
+@lru_cache(maxsize=32)
 def _value_table(variables: tuple[Variable, ...]) -> list[dict[str, int]] | None:
     """Per variable, its domain values by their canonical decimal spelling."""
     if sum(v.high - v.low + 1 for v in variables) > 1 << 16:
@@ -175,18 +185,28 @@ def _fast_parse(text: str, spec: Spec, file: str) -> EdgeChanges | None:
     after a command, an unusual spelling): the caller then parses with lark,
     which reports the error exactly as before.
     """
-    if _WELL_FORMED.fullmatch(text) is None:
-        return None
     allv = spec.variables
     tables = _value_table(allv)
     if tables is None:
         return None
     n, ne = len(allv), len(spec.env_vars)
+    # The neighbourhood's leading block of plain state lines (the bulk of a
+    # file: N's states) is read column by column; the rest line by line.
+    block = _state_block(n).match(text)
+    end = block.end() if block is not None else 0
+    rest = text[end:]
+    if _WELL_FORMED.fullmatch(rest) is None:
+        return None
+    head = text[:end]
+    tokens = (_COMMENT.sub("", head) if "#" in head else head).split()
+    columns = [list(map(tables[k].get, tokens[k::n])) for k in range(n)]
+    if any(None in column for column in columns):
+        return None
+    neighbourhood: list[tuple[int, ...]] = list(zip(*columns))
     env_tables, sys_tables = tables[:ne], tables[ne:]
-    neighbourhood: list[tuple[int, ...]] = []
     changes: list[EdgeChange] = []
     get = dict.get
-    for lineno, line in enumerate(text.split("\n"), 1):
+    for lineno, line in enumerate(rest.split("\n"), text.count("\n", 0, end) + 1):
         hash_at = line.find("#")
         toks = (line if hash_at < 0 else line[:hash_at]).split()
         if not toks:

@@ -335,15 +335,15 @@ class _LocalGame:
             self._moves = self.env & self.sys
         return self._moves
 
-    def least_rank_relation(self, upto_primed: list[Any]) -> Any:
+    def least_rank_relation(self, upto_primed: list[Any], states: Any) -> Any:
         """The moves of the local game into the least rank reachable, for every
-        state of N and env move at once: with E_r = exists sys'. T & rank<=r',
-        the moves into rank r where E_r first holds.  From a state of rank r
-        every env move reaches rank <= r (Theorem 4), so this is, state by
-        state, what the synthesis's per-node search with limit r returns,
-        for a fixed number of relational products per rank instead of a
-        bisection per node."""
-        moves = self.moves()
+        state of ``states`` (inside N) and env move at once: with E_r =
+        exists sys'. T & rank<=r', the moves into rank r where E_r first
+        holds.  From a state of rank r every env move reaches rank <= r
+        (Theorem 4), so this is, state by state, what the synthesis's
+        per-node search with limit r returns, for a fixed number of
+        relational products per rank instead of a bisection per node."""
+        moves = self.moves() & states
         covered = self.false
         best = self.false
         for target in upto_primed:
@@ -1191,7 +1191,8 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
                 new_trans[j] = [ref_for(s, target) for s in succ]
                 continue
             if p.best is None:
-                p.best = local.least_rank_relation(p.ranks.upto_primed)
+                # New nodes lie in the local winning set, off the exits.
+                p.best = local.least_rank_relation(p.ranks.upto_primed, p.win & ~p.exits)
                 # Every state of the local winning set (new nodes lie in it)
                 # must answer every env move.
                 uncovered = bdd.exist(local.xp, local.env & ~bdd.exist(local.yp, p.best))

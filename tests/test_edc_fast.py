@@ -63,3 +63,18 @@ def test_malformed_files_fall_back_to_the_same_error(path):
     with pytest.raises(EdcError) as got:
         parse_edc(text, spec, str(path))
     assert str(got.value) == str(reference.value)
+
+
+@pytest.mark.parametrize("text", [
+    "0 0 1 0\n\n1 1 9 1\n  blocksys 3 0\n",
+    "0 0 1 0\n1 1 9 1 # a comment\n2 0 -2 1\nrelax 1 0 3 1 2 1\n",
+    "0 0 1 0\r\n1 1 9 1\r\nblockenv 3 1\r\n",
+    "0 0 1 0\n1 1 9\n",
+    "0 0 1 0\n1 1 9 1 1\nblocksys 3 0\n",
+    "0 0 1 0\nblocksys 3 0\n2 0 -2 1\n",
+])
+def test_state_block_boundaries(text):
+    _check(text)
+    # Every well-formed one is read by the fast path, with its line numbers.
+    if _outcome(_lark_parse, text)[0] == "ok":
+        assert _fast_parse(text, SPEC, "t.edc") is not None
