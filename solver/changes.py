@@ -79,7 +79,9 @@ class StateCoder:
         self.bdd = game.bdd
         self.true, self.false = game.bdd.true, game.bdd.false
         self.vars = game.variables
-        self._value: dict[tuple[int, int, bool], Any] = {}
+        # The game's own per-variable value cubes (Game.state_cube), which
+        # the nominal synthesis has filled for every state it visited.
+        self._value_cubes = game._value_cubes
         self._values: dict[tuple[int, frozenset], Any] = {}
         self._cubes: dict[tuple[tuple[int, ...], bool], Any] = {}
         self.cur_bits = game.x_bits + game.y_bits
@@ -92,13 +94,13 @@ class StateCoder:
         self.fields = fields
 
     def value_cube(self, k: int, value: int, primed: bool = False) -> Any:
-        key = (k, value, primed)
-        u = self._value.get(key)
+        table = self._value_cubes[primed][k]
+        u = table.get(value)
         if u is None:
             v = self.vars[k]
             code = value - v.low
             bits = v.pbits if primed else v.bits
-            u = self._value[key] = self.bdd.cube({b: bool((code >> i) & 1) for i, b in enumerate(bits)})
+            u = table[value] = self.bdd.cube({b: bool((code >> i) & 1) for i, b in enumerate(bits)})
         return u
 
     def cube(self, state: tuple[int, ...], primed: bool = False) -> Any:
@@ -107,8 +109,10 @@ class StateCoder:
         u = self._cubes.get(key)
         if u is None:
             u = self.true
+            tables = self._value_cubes[primed]
             for k in range(len(state) - 1, -1, -1):
-                u = self.value_cube(k, state[k], primed) & u
+                c = tables[k].get(state[k])
+                u = (self.value_cube(k, state[k], primed) if c is None else c) & u
             if len(self._cubes) >= self.MAX_CUBES:
                 self._cubes.clear()
             self._cubes[key] = u
@@ -257,6 +261,7 @@ def apply_changes(game: Game, changes: EdgeChanges) -> Game:
         timings={},
     )
     changed.__dict__["_state_coder"] = c
+    changed._value_cubes = game._value_cubes  # same manager and bits
     if "_eq" in game.__dict__ and changed.__dict__.get("_eq", 0) is None:
         changed._eq = game._eq  # same manager and bits: the renaming relation is shared
     return changed
