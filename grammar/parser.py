@@ -304,6 +304,11 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str, lark: Lark) -> SpecE
                 " (as in gr1c, a variable is compared only with a number, "
                 f"not with another variable such as '{tok}')"
             )
+        if tok.type == "INT" and expected & _FORMULA_START:
+            message += (
+                " (as in gr1c, a comparison names the variable first: "
+                f"'x = {tok}', not '{tok} = x'; the constants are True and False)"
+            )
         if section in ("ENVINIT", "SYSINIT") and tok.type in ("ALWAYS", "SEP_ALWAYS"):
             message = (
                 f"'[]' is not allowed in {section}: an initial condition is a plain formula "

@@ -248,6 +248,15 @@ def test_comparing_two_variables_is_explained():
                          "number, not with another variable such as 'x')")
 
 
+def test_number_before_the_variable_is_explained():
+    with pytest.raises(SpecError) as info:
+        parse_spec("SYS: x [0,3];\nSYSGOAL: []<>(3 = x);")
+    e = info.value
+    assert (e.line, e.column) == (2, 15)
+    assert e.message == ("expected a formula, found '3' (as in gr1c, a comparison names the variable "
+                         "first: 'x = 3', not '3 = x'; the constants are True and False)")
+
+
 def test_warning_for_constant_outside_domain():
     spec = parse_spec("SYS: y [0,5];\nSYSGOAL: []<> y = 7 | y = 5;")
     (w,) = spec.warnings
