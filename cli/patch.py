@@ -157,8 +157,8 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
                                    progress=progress)
     t_verify = time.perf_counter() - t2
     if outcome is not None:
-        log(verbose, f"verify ({check_mode}): {outcome.checks[0] if check_mode == 'incremental' else 'all nodes'}; "
-                     f"{t_verify:.4f} s")
+        what = outcome.checks[0].removeprefix("incremental: ") if check_mode == "incremental" else "all nodes"
+        log(verbose, f"verify ({check_mode}): {what}; {t_verify:.4f} s")
         if not outcome.ok:
             click.echo("gr1patch: internal error: the patched strategy does not verify:", err=True)
             click.echo(outcome.report(result), err=True)

@@ -5,6 +5,7 @@ message, nothing written), unrealizable changed game, --max-grow, --report."""
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -352,6 +353,7 @@ def test_verify_modes(nominal, tmp_path, mode):
         assert v["ok"] is True
     if mode == "incremental":
         assert v["checks"][0].startswith("incremental:")
+        assert re.search(r"^gr1patch: verify \(incremental\): \d+ of \d+ node\(s\) re-checked", r.output, re.M)
 
 
 def test_incremental_verify_is_full_without_a_verified_input(nominal, tmp_path):
