@@ -20,7 +20,7 @@ from gr1patch.compiler import compile_spec
 from gr1patch.grammar import InitMode, parse_spec
 from gr1patch.solver.automaton import Node, Strategy
 from gr1patch.solver.formats import read_strategy, write_aut, write_json
-from gr1patch.solver.verify import _between, mark_initial, verify
+from gr1patch.solver.verify import _between, mark_initial, strongly_connected, verify
 
 HERE = Path(__file__).parent / "strategies"
 
@@ -466,3 +466,18 @@ def test_aut_round_trip_of_good_strategy():
     g = game_of("counter.spc")
     s = read_strategy(write_aut(strategy(g, COUNTER)), "<aut>", g.spec)
     assert verify(g, s).ok
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(1, 30).flatmap(lambda n: st.tuples(
+    st.lists(st.lists(st.integers(0, n - 1), max_size=4), min_size=n, max_size=n),
+    st.sets(st.integers(0, n - 1)))))
+def test_strongly_connected_matches_networkx(graph):
+    import networkx as nx
+
+    succs, keep = graph
+    g = nx.DiGraph()
+    g.add_nodes_from(keep)
+    g.add_edges_from((v, w) for v in keep for w in succs[v] if w in keep)
+    expected = sorted(sorted(c) for c in nx.strongly_connected_components(g))
+    assert sorted(sorted(c) for c in strongly_connected(sorted(keep), succs)) == expected
