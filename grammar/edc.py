@@ -156,13 +156,10 @@ _LINE = (
 _WELL_FORMED = re.compile(rf"(?:{_LINE}\n)*", re.ASCII)
 
 
-@lru_cache(maxsize=32)
-def _state_block(n: int) -> re.Pattern:
-    """Leading lines, each blank or exactly ``n`` integers, then maybe a comment."""
-    state = rf"-?[0-9]+(?:{_BLANK}+-?[0-9]+){{{n - 1}}}"
-    return re.compile(rf"(?:{_BLANK}*(?:{state}{_BLANK}*)?(?:#[^\n]*)?\n)*", re.ASCII)
-
-
+# What the lines before the first command may hold once comments are cut:
+# numbers and blanks (a state line's tokens are then checked by count and
+# by the value tables).
+_STATE_CHARS = re.compile(r"[0-9 \t\r\f\n-]*", re.ASCII)
 _COMMENT = re.compile(r"#[^\n]*")
 
 
@@ -190,15 +187,21 @@ def _fast_parse(text: str, spec: Spec, file: str) -> EdgeChanges | None:
     if tables is None:
         return None
     n, ne = len(allv), len(spec.env_vars)
-    # The neighbourhood's leading block of plain state lines (the bulk of a
-    # file: N's states) is read column by column; the rest line by line.
-    block = _state_block(n).match(text)
-    end = block.end() if block is not None else 0
+    # The lines before the first command word (N's states, the bulk of a
+    # file) are checked and read column by column, with no Python loop per
+    # line; the rest line by line.  A command word in a comment only ends
+    # this block early.
+    found = [at for at in map(text.find, EDGE_COMMANDS) if at >= 0]
+    end = text.rfind("\n", 0, min(found)) + 1 if found else len(text)
+    head = text[:end]
+    if "#" in head:
+        head = _COMMENT.sub("", head)
+    if _STATE_CHARS.fullmatch(head) is None or not set(map(len, map(str.split, head.split("\n")))) <= {0, n}:
+        return None
     rest = text[end:]
     if _WELL_FORMED.fullmatch(rest) is None:
         return None
-    head = text[:end]
-    tokens = (_COMMENT.sub("", head) if "#" in head else head).split()
+    tokens = head.split()
     columns = [list(map(tables[k].get, tokens[k::n])) for k in range(n)]
     if any(None in column for column in columns):
         return None

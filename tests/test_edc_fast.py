@@ -72,6 +72,10 @@ def test_malformed_files_fall_back_to_the_same_error(path):
     "0 0 1 0\n1 1 9\n",
     "0 0 1 0\n1 1 9 1 1\nblocksys 3 0\n",
     "0 0 1 0\nblocksys 3 0\n2 0 -2 1\n",
+    "# the relax below\n0 0 1 0\n1 1 9 1\nrelax 1 0 3 1 2 1 4 0\n",
+    "0 0 1 0\n1 x 9 1\nblocksys 3 0\n",
+    "0 0 1 0\n1 1-9 1\nblocksys 3 0\n",
+    "0 0 1 0\n1 \v1 9 1\nblocksys 3 0\n",
 ])
 def test_state_block_boundaries(text):
     _check(text)
