@@ -94,3 +94,29 @@ def test_plot_writes_figure(tmp_path):
     res = invoke("--trials", "1", "--configs", "4x20:0.3", "--plot", str(fig))
     assert res.exit_code == 0, res.output
     assert fig.stat().st_size > 0
+
+
+def test_timed_patches_never_reuse_an_earlier_runs_memos(monkeypatch):
+    from gr1patch.compiler.cache import compile_text
+    from gr1patch.solver import patch as patch_module
+    from gr1patch.specs.gridworld import block, gridworld, solver_realizable, world_spec
+
+    world = gridworld(4, 20, 0.3, 1, is_realizable=solver_realizable)
+    text = world_spec(world)
+    spec, game = compile_text(text, "<nominal>")
+    nominal = t1.synthesize(game).strategy
+    b = block(world, nominal, 1, radius=1, spec_text=text, is_realizable=solver_realizable)
+    patched = []
+    real_patch = patch_module.patch
+
+    def spy(g, *args, **kwargs):
+        patched.append(g)
+        # a game patched before carries the patcher's memo
+        assert "_state_coder" not in g.__dict__
+        return real_patch(g, *args, **kwargs)
+
+    monkeypatch.setattr(t1, "patch", spy)
+    for _ in range(2):
+        t1._cached_patch(text, b.edc_text, nominal)
+        t1._timed_on(game, lambda g: t1.patch(g, nominal, t1.parse_edc(b.edc_text, spec, "<e>"), check=False))
+    assert len({id(g) for g in patched}) == 4
