@@ -239,22 +239,20 @@ def test_always_in_init_is_explained():
     assert (info.value.line, info.value.column) == (2, 12)
 
 
-def test_comparing_two_variables_is_explained():
+@pytest.mark.parametrize("text, where, message", [
+    ("ENV: x [0,3];\nSYS: y [0,3];\nSYSTRANS: [](y' <= x);", (3, 20),
+     "expected a number, found 'x' (as in gr1c, a variable is compared only with a number, not with another "
+     "variable such as 'x')"),
+    ("SYS: x [0,3];\nSYSGOAL: []<>(3 = x);", (2, 15),
+     "expected a formula, found '3' (as in gr1c, a comparison names the variable first: 'x = 3', not "
+     "'3 = x'; the constants are True and False)"),
+], ids=["variable-with-variable", "number-first"])
+def test_comparisons_gr1c_cannot_read_are_explained(text, where, message):
     with pytest.raises(SpecError) as info:
-        parse_spec("ENV: x [0,3];\nSYS: y [0,3];\nSYSTRANS: [](y' <= x);")
+        parse_spec(text)
     e = info.value
-    assert (e.line, e.column) == (3, 20)
-    assert e.message == ("expected a number, found 'x' (as in gr1c, a variable is compared only with a "
-                         "number, not with another variable such as 'x')")
-
-
-def test_number_before_the_variable_is_explained():
-    with pytest.raises(SpecError) as info:
-        parse_spec("SYS: x [0,3];\nSYSGOAL: []<>(3 = x);")
-    e = info.value
-    assert (e.line, e.column) == (2, 15)
-    assert e.message == ("expected a formula, found '3' (as in gr1c, a comparison names the variable "
-                         "first: 'x = 3', not '3 = x'; the constants are True and False)")
+    assert (e.line, e.column) == where
+    assert e.message == message
 
 
 def test_warning_for_constant_outside_domain():
