@@ -109,5 +109,5 @@ def patch_scaling(sizes: str, runs: int, blocks: int) -> None:
         raise click.BadParameter(f"{sizes!r}: expected sizes like 32,256", param_hint="--sizes")
     if not ns or min(ns) < 8:
         raise click.BadParameter("sizes must be >= 8", param_hint="--sizes")
-    results = [bench_patch.run_size(n, runs=runs, blocks=blocks) for n in ns]
+    results = bench_patch.run_sizes(ns, runs=runs, blocks=blocks)
     click.echo(bench_patch.format_report(results), nl=False)

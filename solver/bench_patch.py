@@ -8,10 +8,10 @@ through :class:`PatchSession` (the index is kept; ``check=False``, the
 result is verified outside the timed region).  Each run patches a fresh
 session on the nominal strategy and a copy of the compiled game with
 empty memos, so every run does the same work, none of it cached by an
-earlier run; the
-median over runs is reported per size, and the ratio of each size to the
-smallest.  Target: 256x256 within 2x of 32x32 (cost grows with N, not
-with the world).
+earlier run; the runs go round-robin over the sizes and blocks (all set up
+first).  The median over runs is reported per block, the median over
+blocks per size, and the ratio of each size to the smallest.  Target:
+256x256 within 2x of 32x32 (cost grows with N, not with the world).
 """
 
 from __future__ import annotations
@@ -20,11 +20,14 @@ import statistics
 import time
 from dataclasses import dataclass, field, replace
 
+from gr1patch.compiler import Game
 from gr1patch.compiler.cache import compile_text
 from gr1patch.grammar import parse_edc
+from gr1patch.grammar.ast import EdgeChanges
 from gr1patch.specs.gridworld import World, edc_text, visited_cells, world_spec
 
-from .patch import PatchSession
+from .automaton import Strategy
+from .patch import PatchReport, PatchSession
 from .synth import synthesize
 from .verify import verify
 
@@ -53,41 +56,74 @@ def open_world(size: int) -> World:
     return World(n, n, frozenset(), (n - 1, 0), ((n - 1, n - 1), (0, n - 1)), (1, 1))
 
 
-def run_size(size: int, runs: int = 7, blocks: int = 5) -> SizeResult:
+@dataclass
+class _Setup:
+    """One size, ready to time: its compiled game, nominal strategy and blocks."""
+
+    result: SizeResult
+    game: Game
+    nominal: Strategy
+    blocks: list[tuple[tuple[int, int], EdgeChanges]] = field(default_factory=list)
+
+
+def _setup(size: int, blocks: int) -> _Setup:
     t0 = time.perf_counter()
     world = open_world(size)
     text = world_spec(world)
     spec, game = compile_text(text, f"<open {size}x{size}>")
     nominal = synthesize(game).strategy
-    res = SizeResult(size, len(nominal.nodes), time.perf_counter() - t0)
+    setup = _Setup(SizeResult(size, len(nominal.nodes), time.perf_counter() - t0), game, nominal)
     bad = {world.init, world.base, *world.goals, *world.obstacle_cells}
     # Cells the strategy visits, not next to I, a goal or the obstacle, spread out.
     cands = sorted(p for p in visited_cells(nominal)
                    if all(abs(p[0] - q[0]) + abs(p[1] - q[1]) > 1 for q in bad))
     step = max(1, len(cands) // blocks)
-    for cell in cands[::step][:blocks]:
-        changes = parse_edc(edc_text(world, cell, 1), spec, "<block.edc>")
-        times = []
-        for _ in range(runs):
-            # The session never changes the strategy it is given, so every
-            # run starts from ``nominal`` itself; the index (the session's own
-            # copy of the automaton) is built outside the timed step.  A copy
-            # made here would be freed inside the timed step when the first
-            # apply replaces it: O(nodes) of deallocation, not patch work.
-            # A copy of the game with empty memos (same BDDs): a run must not
-            # reuse the cubes an earlier run of the same block cached on it.
-            session = PatchSession(replace(game, timings={}), nominal)
-            session.prepare()
-            t = time.perf_counter()
-            report = session.apply(changes, check=False)
-            times.append(time.perf_counter() - t)
-        if not report.grow_steps and report.unchanged:
-            continue
-        res.cells.append(cell)
-        res.times.append(statistics.median(times))
-        res.grow.append(report.grow_steps)
-        res.verified &= verify(session.game, session.strategy).ok
-    return res
+    setup.blocks = [(cell, parse_edc(edc_text(world, cell, 1), spec, "<block.edc>"))
+                    for cell in cands[::step][:blocks]]
+    return setup
+
+
+def _timed_step(game: Game, nominal: Strategy, changes: EdgeChanges) -> tuple[float, PatchReport, PatchSession]:
+    # The session never changes the strategy it is given, so every run
+    # starts from ``nominal`` itself; the index (the session's own copy of
+    # the automaton) is built outside the timed step.  A copy made here
+    # would be freed inside the timed step when the first apply replaces
+    # it: O(nodes) of deallocation, not patch work.  The game is a copy
+    # with empty memos (same BDDs): a run must not reuse the cubes an
+    # earlier run of the same block cached on it.
+    session = PatchSession(replace(game, timings={}), nominal)
+    session.prepare()
+    t = time.perf_counter()
+    report = session.apply(changes, check=False)
+    return time.perf_counter() - t, report, session
+
+
+def run_sizes(sizes: list[int], runs: int = 7, blocks: int = 5) -> list[SizeResult]:
+    """Every size set up first, then the timed runs round-robin over all
+    sizes and blocks, so that a drift of the machine's speed during the
+    bench touches every size alike and the ratios stay comparable."""
+    setups = [_setup(n, blocks) for n in sizes]
+    times: dict[tuple[int, int], list[float]] = {}
+    last: dict[tuple[int, int], tuple] = {}
+    for _ in range(runs):
+        for k, setup in enumerate(setups):
+            for b, (_, changes) in enumerate(setup.blocks):
+                dt, report, session = _timed_step(setup.game, setup.nominal, changes)
+                times.setdefault((k, b), []).append(dt)
+                last[(k, b)] = (report, session)
+    out = []
+    for k, setup in enumerate(setups):
+        res = setup.result
+        for b, (cell, _) in enumerate(setup.blocks):
+            report, session = last[(k, b)]
+            if not report.grow_steps and report.unchanged:
+                continue
+            res.cells.append(cell)
+            res.times.append(statistics.median(times[(k, b)]))
+            res.grow.append(report.grow_steps)
+            res.verified &= verify(session.game, session.strategy).ok
+        out.append(res)
+    return out
 
 
 def format_report(results: list[SizeResult]) -> str:
@@ -106,5 +142,5 @@ def format_report(results: list[SizeResult]) -> str:
         )
     lines.append("")
     lines.append("ratio: median warm patch step / the first size's; per block the median of the runs, "
-                 "then the median over the blocks.")
+                 "then the median over the blocks; the runs go round-robin over sizes and blocks.")
     return "\n".join(lines) + "\n"

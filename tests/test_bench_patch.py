@@ -1,0 +1,35 @@
+"""Tests of ``gr1patch bench patch-scaling``; no timing assertions."""
+
+from __future__ import annotations
+
+from click.testing import CliRunner
+
+from gr1patch.cli.main import cli
+from gr1patch.solver import bench_patch
+
+
+def test_patch_scaling_reports_every_size_verified():
+    res = CliRunner().invoke(cli, ["bench", "patch-scaling", "--sizes", "8,12", "--runs", "2", "--blocks", "2"])
+    assert res.exit_code == 0, res.output
+    rows = [line.split() for line in res.output.splitlines() if line.strip().startswith(("8x8", "12x12"))]
+    assert [r[0] for r in rows] == ["8x8", "12x12"]
+    for r in rows:
+        assert r[-1] == "yes" and int(r[3]) >= 1  # verified; at least one block timed
+    assert rows[0][-2] == "1.00"  # the first size is the ratios' base
+
+
+def test_runs_take_turns_and_never_share_a_game(monkeypatch):
+    seen = []
+    real = bench_patch._timed_step
+
+    def spy(game, nominal, changes):
+        out = real(game, nominal, changes)
+        seen.append((len(nominal.nodes), out[2].game))  # kept alive, so ids stay distinct
+        return out
+
+    monkeypatch.setattr(bench_patch, "_timed_step", spy)
+    results = bench_patch.run_sizes([8, 12], runs=2, blocks=1)
+    assert [r.size for r in results] == [8, 12]
+    sizes = [n for n, _ in seen]
+    assert sizes[0] != sizes[1] and sizes[:2] == sizes[2:]  # 8, 12, 8, 12
+    assert len({id(g) for _, g in seen}) == len(seen)
