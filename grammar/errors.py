@@ -33,18 +33,43 @@ class Diagnostic:
                 where += f":{self.column}"
         text = f"{where}: {self.severity}: {self.message}"
         if self.source_line is not None and self.line:
-            src = self.source_line.rstrip("\n").replace("\t", " ")
+            src, caret = excerpt(self.source_line.rstrip("\r\n").replace("\t", " "), self.column)
             text += f"\n  {src}"
-            if self.column:
-                text += "\n  " + " " * (self.column - 1) + "^"
+            if caret:
+                text += "\n  " + " " * (caret - 1) + "^"
         return text
 
 
+#: Longest source line shown whole under a message; a longer one (a
+#: generated spec may hold a whole section on one line) is cut to this many
+#: characters around the column.
+EXCERPT_WIDTH = 100
+
+
+def excerpt(src: str, column: int) -> tuple[str, int]:
+    """(the part of ``src`` to show, the caret's column in it): ``src`` itself
+    when short, else a window around ``column`` with ``...`` where it is cut."""
+    if len(src) <= EXCERPT_WIDTH:
+        return src, column
+    start = 0
+    if column:
+        start = max(0, min(column - 1 - EXCERPT_WIDTH // 2, len(src) - EXCERPT_WIDTH))
+    end = start + EXCERPT_WIDTH
+    shown = src[start:end]
+    if end < len(src):
+        shown += "..."
+    if start:
+        return "..." + shown, column - start + 3 if column else 0
+    return shown, column
+
+
 def source_line(text: str | None, line: int) -> str | None:
-    """Line ``line`` (1-based) of ``text``, or None."""
+    """Line ``line`` (1-based) of ``text``, or None.  Lines end at ``\n``
+    only, as the parsers count them (``splitlines`` would also cut at a form
+    feed, which a spec may hold as a blank)."""
     if text is None or line < 1:
         return None
-    lines = text.splitlines()
+    lines = text.split("\n")
     return lines[line - 1] if line <= len(lines) else None
 
 

@@ -275,6 +275,31 @@ def test_syntax_error_message_names_section_and_never_token_names():
     ]
 
 
+
+def test_error_on_a_long_line_shows_the_part_around_the_column():
+    # A generated spec may hold a whole section on one line: the excerpt is
+    # cut around the error, and the caret still points at it.
+    conj = " & ".join(["[](y' -> y)"] * 400)
+    text = f"ENV: x;\nSYS: y;\nSYSTRANS: {conj} & [](z' -> y) & {conj};\n"
+    with pytest.raises(SpecError) as info:
+        parse_spec(text, file="long.spc")
+    e = info.value
+    assert e.line == 3 and e.column == text.splitlines()[2].index("z'") + 1
+    _, src, caret = e.format().splitlines()
+    assert src.startswith("  ...") and src.endswith("...") and len(src) < 120
+    assert src[caret.index("^"):].startswith("z'")
+
+
+def test_error_line_is_counted_by_newlines_only():
+    # A form feed is a blank to the parser, not a line break.
+    text = "ENV: x;\f\nSYS: y;\nSYSINIT: q;\n"
+    with pytest.raises(SpecError) as info:
+        parse_spec(text, file="ff.spc")
+    lines = info.value.format().splitlines()
+    assert lines[0].startswith("ff.spc:3:10:")
+    assert lines[1] == "  SYSINIT: q;"
+
+
 # ------------------------------------------------------------ robustness
 
 VALID = """\
