@@ -4,14 +4,17 @@ An obstacle-free R x R gridworld (built directly as a :class:`World`: the
 generator's realizability check is slow for large worlds), its nominal
 strategy, then, per run, a new static obstacle on a cell the strategy
 visits with the 3x3 N around it, patched warm (compiled game in memory)
-through :class:`PatchSession` (the index is kept; ``check=False``, the
-result is verified outside the timed region).  Each run patches a fresh
+through :class:`PatchSession` (the index is kept), twice: with
+``check=False`` (the patch alone; the result is verified outside the timed
+region) and with ``check=True``, the default, which adds the incremental
+verification (``verify_local``).  Each run patches a fresh
 session on the nominal strategy and a copy of the compiled game with
 empty memos, so every run does the same work, none of it cached by an
 earlier run; the runs go round-robin over the sizes and blocks (all set up
 first).  The median over runs is reported per block, the median over
-blocks per size, and the ratio of each size to the smallest.  Target:
-256x256 within 2x of 32x32 (cost grows with N, not with the world).
+blocks per size, and the ratio of each size to the smallest.  Target (of
+the patch alone): 256x256 within 2x of 32x32 (cost grows with N, not with
+the world).
 """
 
 from __future__ import annotations
@@ -38,13 +41,18 @@ class SizeResult:
     nodes: int
     setup: float  # parse + compile + synthesize, s
     cells: list = field(default_factory=list)
-    times: list = field(default_factory=list)  # warm patch step per run, s
+    times: list = field(default_factory=list)  # warm patch step per block (median of the runs), s
+    checked: list = field(default_factory=list)  # the same with check=True
     grow: list = field(default_factory=list)
     verified: bool = True
 
     @property
     def median(self) -> float:
         return statistics.median(self.times)
+
+    @property
+    def median_checked(self) -> float:
+        return statistics.median(self.checked)
 
 
 def open_world(size: int) -> World:
@@ -83,7 +91,8 @@ def _setup(size: int, blocks: int) -> _Setup:
     return setup
 
 
-def _timed_step(game: Game, nominal: Strategy, changes: EdgeChanges) -> tuple[float, PatchReport, PatchSession]:
+def _timed_step(game: Game, nominal: Strategy, changes: EdgeChanges,
+                check: bool = False) -> tuple[float, PatchReport, PatchSession]:
     # The session never changes the strategy it is given, so every run
     # starts from ``nominal`` itself; the index (the session's own copy of
     # the automaton) is built outside the timed step.  A copy made here
@@ -94,7 +103,7 @@ def _timed_step(game: Game, nominal: Strategy, changes: EdgeChanges) -> tuple[fl
     session = PatchSession(replace(game, timings={}), nominal)
     session.prepare()
     t = time.perf_counter()
-    report = session.apply(changes, check=False)
+    report = session.apply(changes, check=check)
     return time.perf_counter() - t, report, session
 
 
@@ -103,13 +112,14 @@ def run_sizes(sizes: list[int], runs: int = 7, blocks: int = 5) -> list[SizeResu
     sizes and blocks, so that a drift of the machine's speed during the
     bench touches every size alike and the ratios stay comparable."""
     setups = [_setup(n, blocks) for n in sizes]
-    times: dict[tuple[int, int], list[float]] = {}
+    times: dict[tuple[int, int, bool], list[float]] = {}
     last: dict[tuple[int, int], tuple] = {}
     for _ in range(runs):
         for k, setup in enumerate(setups):
             for b, (_, changes) in enumerate(setup.blocks):
-                dt, report, session = _timed_step(setup.game, setup.nominal, changes)
-                times.setdefault((k, b), []).append(dt)
+                for check in (False, True):
+                    dt, report, session = _timed_step(setup.game, setup.nominal, changes, check)
+                    times.setdefault((k, b, check), []).append(dt)  # (a failed check raises)
                 last[(k, b)] = (report, session)
     out = []
     for k, setup in enumerate(setups):
@@ -119,7 +129,8 @@ def run_sizes(sizes: list[int], runs: int = 7, blocks: int = 5) -> list[SizeResu
             if not report.grow_steps and report.unchanged:
                 continue
             res.cells.append(cell)
-            res.times.append(statistics.median(times[(k, b)]))
+            res.times.append(statistics.median(times[(k, b, False)]))
+            res.checked.append(statistics.median(times[(k, b, True)]))
             res.grow.append(report.grow_steps)
             res.verified &= verify(session.game, session.strategy).ok
         out.append(res)
@@ -127,20 +138,24 @@ def run_sizes(sizes: list[int], runs: int = 7, blocks: int = 5) -> list[SizeResu
 
 
 def format_report(results: list[SizeResult]) -> str:
-    base = results[0].median
+    base, base_checked = results[0].median, results[0].median_checked
     lines = [
-        "Warm patch step vs world size (obstacle-free gridworld, 3x3 N, PatchSession, check off)",
+        "Warm patch step vs world size (obstacle-free gridworld, 3x3 N, PatchSession)",
         "",
-        f"{'world':>9}  {'nodes':>6}  {'setup s':>8}  {'blocks':>6}  {'median ms':>9}  "
-        f"{'max ms':>7}  {'grew':>4}  {'ratio':>5}  verified",
+        f"{'':43}{'check off':-^25}  {'check on':-^16}",
+        f"{'world':>9}  {'nodes':>6}  {'setup s':>8}  {'blocks':>6}  {'grew':>4}  {'median ms':>9}  "
+        f"{'max ms':>7}  {'ratio':>5}  {'median ms':>9}  {'ratio':>5}  verified",
     ]
     for r in results:
         lines.append(
             f"{r.size:>4}x{r.size:<4}  {r.nodes:>6}  {r.setup:>8.1f}  {len(r.times):>6}  "
-            f"{1000 * r.median:>9.2f}  {1000 * max(r.times):>7.2f}  {sum(1 for g in r.grow if g):>4}  "
-            f"{r.median / base:>5.2f}  {'yes' if r.verified else 'NO'}"
+            f"{sum(1 for g in r.grow if g):>4}  {1000 * r.median:>9.2f}  {1000 * max(r.times):>7.2f}  "
+            f"{r.median / base:>5.2f}  {1000 * r.median_checked:>9.2f}  {r.median_checked / base_checked:>5.2f}  "
+            f"{'yes' if r.verified else 'NO'}"
         )
     lines.append("")
     lines.append("ratio: median warm patch step / the first size's; per block the median of the runs, "
                  "then the median over the blocks; the runs go round-robin over sizes and blocks.")
+    lines.append("check on: PatchSession.apply's default, the patch and its incremental verification "
+                 "(verify_local); check off: the patch alone.")
     return "\n".join(lines) + "\n"

@@ -54,10 +54,12 @@ from __future__ import annotations
 
 import operator
 from dataclasses import dataclass, field
-from itertools import chain
+from collections import Counter
+from itertools import chain, compress
 from typing import Any, Callable, Iterable
 
 from gr1patch.compiler import reach_game
+from gr1patch.compiler.bdd import MintermEnumerator
 from gr1patch.grammar.ast import InitMode
 
 from .automaton import Strategy
@@ -230,13 +232,31 @@ class _GoalTable:
         elif u == bdd.true:
             self.index, self.sat = [], {()}
         elif bdd.count(u, nvars=len(self.bits)) <= limit:
-            self.sat = {game._decode(variables, a, False) for a in bdd.pick_iter(u, care_vars=self.bits)}
+            fields, off = [], 0
+            for v in variables:
+                fields.append((off, (1 << len(v.bits)) - 1, v.low))
+                off += len(v.bits)
+            self.sat = {tuple([low + ((code >> o) & mask) for o, mask, low in fields])
+                        for code in MintermEnumerator(bdd, self.bits).codes(u)}
         # The key of a state, at C speed (itemgetter of one index gives a value, not a 1-tuple).
         if len(self.index) > 1:
             self.key = operator.itemgetter(*self.index)
         else:
             index = self.index
             self.key = lambda state: tuple([state[k] for k in index])
+
+    def holding(self, states: list) -> list[int] | None:
+        """Indices of the ``states`` (each of one value per variable) in the
+        set, at C speed; None when the set is not enumerated."""
+        if self.sat is None:
+            return None
+        if not self.index:
+            return list(range(len(states))) if self.sat else []
+        if len(self.index) == 1:
+            key, members = operator.itemgetter(self.index[0]), {t[0] for t in self.sat}
+        else:
+            key, members = self.key, self.sat
+        return list(compress(range(len(states)), map(members.__contains__, map(key, states))))
 
     def __call__(self, state: tuple[int, ...]) -> bool:
         key = self.key(state)
@@ -269,8 +289,8 @@ class _Checker:
         nodes = strategy.nodes
         self.res = VerifyResult(
             nodes=len(nodes),
-            edges=sum(len(n.trans) for n in nodes),
-            initial=sum(1 for n in nodes if n.initial),
+            edges=sum(map(len, map(_TRANS, nodes))),
+            initial=sum(map(bool, map(_INITIAL, nodes))),
             annotation=annotation,
             init=init,
             reach=reach,
@@ -285,7 +305,9 @@ class _Checker:
         self._sat_sys: dict[int, list[bool]] = {}
         self._sat_env: dict[int, list[bool]] = {}
         self.n_goals = len(game.sys_goals)
-        self._rankable: list[bool] | None = None  # see annotation_edge
+        # Per node: well-formed state and annotation in range (see
+        # annotation_edge); a list over all nodes, or verify_local's lazy table.
+        self._rankable: Any = None
 
     # -- helpers ------------------------------------------------------------
     def named(self, state) -> dict[str, int]:
@@ -805,6 +827,8 @@ def _duplicates(keys: list) -> set:
 
 
 _TRANS = operator.attrgetter("trans")
+_STATE = operator.attrgetter("state")
+_INITIAL = operator.attrgetter("initial")
 
 
 def _all_node_ids(transes: list, n: int) -> bool:
@@ -863,6 +887,14 @@ def verify_local(
     automaton, or ``old_strategy`` /
     ``original_game`` is missing, or initial conditions or goals differ,
     the full ``verify`` runs instead and ``checks[0]`` says why.
+
+    When at least half the new nodes are the old automaton's own Node
+    objects at the same id, as a patch leaves them, ``_verify_shared``
+    decides what to re-check by identity instead (its docstring says how
+    and why that suffices): O(nodes) only in passes at C speed, a walk of
+    the old automaton and the objective's search along the touched nodes'
+    modes.  Otherwise (the strategies were read or copied separately, or a
+    patch rescaled many ranks), as follows.
 
     What is re-checked (the same per-node and per-edge checks as ``verify``,
     shared code): nodes are matched to old nodes by their (state, mode) key
@@ -937,6 +969,12 @@ def verify_local(
         return c.res
     new, old = new_strategy.nodes, old_strategy.nodes
     n_old = len(old)
+    c.edges()
+    changed = _changed_ids(new, old)
+    if 2 * len(changed) <= len(new):
+        shared = _verify_shared(c, old, region, moved, touched_nodes, changed)
+        if shared is not None:
+            return shared
 
     # Match new nodes to old ones by a (state, mode) key unique on both sides.
     old_keys = [_key(node) for node in old]
@@ -963,7 +1001,6 @@ def verify_local(
                 old_reach.add(x)
                 stack.append(x)
 
-    c.edges()
     in_region = set(_nodes_in(game, region, new_strategy))
     touched = set(in_region)
     touched.update(moved)
@@ -1038,6 +1075,209 @@ def verify_local(
         f"({len(in_region)} in N), {edges_checked} edge(s), objective on {examined} node-goal pair(s)",
     )
     return c.res
+
+
+def _changed_ids(new: list, old: list) -> list[int]:
+    """Ids whose node is not the old automaton's own Node object at that id
+    (in a few passes at C speed), and the ids past the old automaton's end."""
+    k = min(len(new), len(old))
+    out = list(compress(range(k), map(operator.is_not, new, old)))
+    out.extend(range(k, len(new)))
+    return out
+
+
+def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touched_nodes: Iterable[int],
+                   changed: list[int]) -> VerifyResult | None:
+    """``verify_local`` when most new nodes are the old automaton's own Node
+    objects at the same id, as a patch leaves them (it edits a copy-on-write
+    list of them): no node needs matching by key, and no rank needs
+    comparing across the automaton.  None when ``old``'s successor lists
+    are not node ids, which its verification rules out (the caller then
+    matches by key).
+
+    Such a *shared* node has the state, mode, rgrad, initial flag and
+    successor ids the old (verified) automaton gave it; a shared node whose
+    successor ids are all shared too has exactly its old edges, between
+    unchanged ends.  So the per-node and per-edge checks keep their old
+    verdict there, outside N and the changed states outside N (``moved``).
+    Re-checked (*touched*): the changed ids, the shared nodes with a
+    successor id that changed or is gone (their moves and edges read that
+    successor), the nodes in N or ``moved``, ``touched_nodes``, and the ids
+    of old nodes that were unreachable.  A bad cycle without a touched node
+    would consist of shared nodes joined by old edges, reachable in the old
+    automaton (its unreachable ids are touched) with the same goal labels,
+    which the old ``verify`` excluded; so the SCC objective is checked only
+    on cycles through touched nodes.  It is first run as if every node were
+    reachable (a superset, so a pass is a pass) and, only if that finds a
+    bad cycle, again on the reachable part.
+    """
+    new = c.nodes
+    m, n_old = len(new), len(old)
+    old_succs = list(map(_TRANS, old))
+    ids = set(changed)
+    ids.update(range(m, n_old))
+    lists = list(map(_TRANS, new))
+    for v in changed:
+        lists[v] = ()  # touched anyway; and its list may hold anything
+    pointing = compress(range(m), map(operator.not_, map(ids.isdisjoint, lists)))
+
+    old_reach = bytearray(n_old)
+    stack = [u for u, n in enumerate(old) if n.initial]
+    for u in stack:
+        old_reach[u] = 1
+    try:
+        while stack:
+            for x in old_succs[stack.pop()]:
+                if not old_reach[x]:
+                    old_reach[x] = 1
+                    stack.append(x)
+    except (IndexError, TypeError):  # not a verified automaton after all (ids are checked on the new one)
+        return None
+
+    in_region = _nodes_in(c.game, region, c.strategy)
+    touched = set(changed)
+    touched.update(pointing)
+    touched.update(in_region)
+    touched.update(moved)
+    touched.update(v for v in touched_nodes if 0 <= v < m)
+    touched.update(compress(range(min(m, n_old)), map(operator.not_, old_reach)))
+    order = sorted(touched)
+
+    c.domains(order)
+    c._rankable = _Lazy(lambda k: c.good[k] and c.in_range(k))
+    was_initial = [old[u].state for u in chain(changed, range(m, n_old)) if u < n_old and old[u].initial]
+    is_initial = [new[v].state for v in changed if new[v].initial]
+    if not _same_multiset(was_initial, is_initial) or any(new[v].initial and not c.good[v] for v in order):
+        c.initial()
+    c.moves(order)
+    edges_checked = 0
+    if c.annotation:
+        c.annotation_range(order)
+        for v in order:
+            c.annotation_goal(v)
+            for w in c.succs[v]:
+                c.annotation_edge(v, w)
+                edges_checked += 1
+
+    sources = {v for v in order if c.good[v]}
+    real = c.res
+    if c.annotation and real.ok:
+        clean, examined = _cycles_in_modes(c, sources)
+        where = f"objective on {examined} node(s), cycles within a mode"
+        if clean:
+            real.checks.append("objective")
+    else:
+        c.res = VerifyResult()
+        try:
+            examined = c.objective(_Good(c.good), sources)
+            clean = c.res.ok
+        finally:
+            trial, c.res = c.res, real
+        where = f"objective on {examined} node-goal pair(s)"
+        if clean:
+            real.checks.extend(trial.checks)
+    if not clean:
+        reach = c.reachable()
+        examined = c.objective(reach, {v for v in sources if v in reach})
+        where = f"objective on {examined} node-goal pair(s)"
+    real.checks.insert(
+        0,
+        f"incremental: {len(touched)} of {m} node(s) re-checked ({len(in_region)} in N), "
+        f"{edges_checked} edge(s), {where}; {m - len(changed)} node(s) kept as they were",
+    )
+    return real
+
+
+def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:
+    """(no bad cycle through ``sources`` as if every node were reachable,
+    nodes searched), when the annotation holds on every edge.
+
+    Then every cycle avoiding some sys goal i stays in one mode at rgrad > 0:
+    in mode i, rgrad 0 would be goal i (rule 1) and only out of rgrad 0 may
+    the mode change (rule 2); so a cycle that changes mode advances through
+    all modes cyclically, entering mode i or skipping it at a node that
+    satisfies goal i (rule 3).  Conversely a cycle in mode m at rgrad > 0
+    avoids goal m.  So the bad cycles are the cycles meeting every env goal
+    among the nodes of one mode at rgrad > 0, searched forward from the
+    sources without leaving their mode: on a gridworld, the path to the
+    mode's goal, not the other modes' paths back to N.
+    """
+    nodes, succs, good = c.nodes, c.succs, c.good
+    inside = bytearray(len(nodes))
+    keep: list[int] = []
+    for s in sources:
+        src = nodes[s]
+        if inside[s] or src.rgrad == 0:
+            continue
+        mode = src.mode
+        inside[s] = 1
+        keep.append(s)
+        stack = [s]
+        while stack:
+            for w in succs[stack.pop()]:
+                if not inside[w]:
+                    node = nodes[w]
+                    if node.mode == mode and node.rgrad != 0 and good[w]:
+                        inside[w] = 1
+                        keep.append(w)
+                        stack.append(w)
+    # Peel off the nodes with no predecessor left among the kept ones: a
+    # node on a cycle never goes, and on a gridworld the path to the goal
+    # (most of what was searched) goes entirely, at a third of Tarjan's cost.
+    indegree = [0] * len(nodes)
+    for v in keep:
+        for w in succs[v]:
+            if inside[w]:
+                indegree[w] += 1
+    peel = [v for v in keep if not indegree[v]]
+    while peel:
+        v = peel.pop()
+        inside[v] = 0
+        for w in succs[v]:
+            if inside[w]:
+                indegree[w] -= 1
+                if not indegree[w]:
+                    peel.append(w)
+    cyclic = [v for v in keep if inside[v]]
+    n_env = len(c.game.env_goals)
+    for comp in strongly_connected(cyclic, succs):
+        if len(comp) == 1 and comp[0] not in succs[comp[0]]:
+            continue
+        if all(any(c.sat_env(v)[j] for v in comp) for j in range(n_env)):
+            return False, len(keep)
+    return True, len(keep)
+
+
+class _Lazy(dict):
+    """``f(k)`` by ``[k]``, each computed once."""
+
+    def __init__(self, f: Callable[[int], Any]):
+        super().__init__()
+        self.f = f
+
+    def __missing__(self, k: int) -> Any:
+        v = self[k] = self.f(k)
+        return v
+
+
+class _Good:
+    """The nodes with a well-formed state, as ``_Checker.objective``'s
+    ``reach``: a superset of the reachable ones, at no cost."""
+
+    __slots__ = ("good",)
+
+    def __init__(self, good: list[bool]):
+        self.good = good
+
+    def __contains__(self, v: int) -> bool:
+        return self.good[v]
+
+
+def _same_multiset(a: list, b: list) -> bool:
+    try:
+        return Counter(map(tuple, a)) == Counter(map(tuple, b))
+    except TypeError:  # a state holding something unhashable: not the same
+        return False
 
 
 def _entering(game: Any, diff: _Difference, strategy: Strategy) -> list[int]:
@@ -1119,10 +1359,15 @@ def _nodes_in(game: Any, u: Any, strategy: Strategy) -> list[int]:
         return []
     table = _GoalTable(game, u)
     n_vars = len(game.variables)
+    states = list(map(_STATE, strategy.nodes))
     # (a state outside the domains is never in ``u``'s enumerated set; on
     # the ``let`` path it may be misread, but such a node is re-checked
     # anyway: it cannot match a node of the valid old automaton)
-    return [i for i, n in enumerate(strategy.nodes) if len(n.state) == n_vars and table(n.state)]
+    if set(map(len, states)) == {n_vars}:
+        fast = table.holding(states)
+        if fast is not None:
+            return fast
+    return [i for i, st in enumerate(states) if len(st) == n_vars and table(st)]
 
 
 def _report_missing_init(res, game, missing, care_vars, decode, var_names, message) -> None:

@@ -15,21 +15,21 @@ def test_patch_scaling_reports_every_size_verified():
     assert [r[0] for r in rows] == ["8x8", "12x12"]
     for r in rows:
         assert r[-1] == "yes" and int(r[3]) >= 1  # verified; at least one block timed
-    assert rows[0][-2] == "1.00"  # the first size is the ratios' base
+    assert rows[0][7] == rows[0][9] == "1.00"  # the first size is the ratios' base
 
 
 def test_runs_take_turns_and_never_share_a_game(monkeypatch):
     seen = []
     real = bench_patch._timed_step
 
-    def spy(game, nominal, changes):
-        out = real(game, nominal, changes)
+    def spy(game, nominal, changes, check=False):
+        out = real(game, nominal, changes, check)
         seen.append((len(nominal.nodes), out[2].game))  # kept alive, so ids stay distinct
         return out
 
     monkeypatch.setattr(bench_patch, "_timed_step", spy)
     results = bench_patch.run_sizes([8, 12], runs=2, blocks=1)
     assert [r.size for r in results] == [8, 12]
-    sizes = [n for n, _ in seen]
-    assert sizes[0] != sizes[1] and sizes[:2] == sizes[2:]  # 8, 12, 8, 12
+    sizes = [n for n, _ in seen]  # each block twice: check off, check on
+    assert sizes[0] == sizes[1] != sizes[2] == sizes[3] and sizes[:4] == sizes[4:]  # 8, 8, 12, 12, 8, ...
     assert len({id(g) for _, g in seen}) == len(seen)

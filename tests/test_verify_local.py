@@ -13,7 +13,7 @@ import pytest
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
-from gr1patch.solver.patch import patch
+from gr1patch.solver.patch import PatchSession, patch
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.automaton import Node, Strategy
 from gr1patch.solver.verify import _local_precondition, _nodes_in, verify, verify_local
@@ -287,3 +287,106 @@ def test_random_mutations_agree_with_full_verify(request, fixture, seed):
         full = verify(changed, new)
         r = local(patched, new)
         assert r.ok == full.ok, (what, v, r.report(new), full.report(new))
+
+
+@pytest.fixture(scope="module")
+def session_env_blocked():
+    """A ``blockenv`` as the second change of a PatchSession (whose ranks are
+    spaced out, so that a patch keeps the other nodes as they are): the
+    strategy before it, as the session leaves it, and after it."""
+    spec = parse_spec(SPEC.read_text(), str(SPEC))
+    game = compile_spec(spec)
+    session = PatchSession(game, synthesize(game).strategy)
+    session.apply(parse_edc(EDC.read_text(), spec, str(EDC)))
+    before, original = session.strategy, session.game
+    before = Strategy(before.env, before.sys, list(before.nodes))
+    start = " ".join(map(str, before.nodes[0].state))
+    changes = parse_edc(f"{start}\nblockenv 1 12\n", spec, "<edc>")
+    session.apply(changes, check=False)
+    region = neighbourhood_bdd(original, changes) & original.care
+    return original, session.game, before, session.strategy, region
+
+
+@pytest.mark.parametrize("fixture", ["patched", "session_env_blocked"])
+@pytest.mark.parametrize("seed", range(4))
+def test_random_mutations_of_shared_nodes_agree_with_full_verify(request, fixture, seed):
+    """As a patch leaves it: the new automaton holds the old one's own Node
+    objects except where it changed something, which verify_local uses
+    instead of matching nodes by key.  A mutation is made the same way, on
+    a fresh Node put in place of the old object."""
+    import random
+
+    rng = random.Random(100 + seed)
+    patched = request.getfixturevalue(fixture)
+    game, changed, old, new0, region = patched
+    assert sum(a is b for a, b in zip(new0.nodes, old.nodes)) > len(new0.nodes) // 2
+    for _ in range(20):
+        new = Strategy(new0.env, new0.sys, list(new0.nodes))
+        v = rng.randrange(len(new.nodes))
+        n = new.nodes[v]
+        node = new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+        what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state"])
+        if what == "drop" and node.trans:
+            node.trans.pop(rng.randrange(len(node.trans)))
+        elif what == "redirect" and node.trans:
+            node.trans[rng.randrange(len(node.trans))] = rng.randrange(len(new.nodes))
+        elif what == "rgrad":
+            node.rgrad = rng.randrange(0, max(n.rgrad for n in new.nodes) + 2)
+        elif what == "mode":
+            node.mode = 1 - node.mode
+        elif what == "initial":
+            node.initial = not node.initial
+        else:
+            other = new.nodes[rng.randrange(len(new.nodes))]
+            node.state = other.state
+        full = verify(changed, new)
+        r = local(patched, new)
+        assert "kept as they were" in r.checks[0], r.checks[0]
+        assert r.ok == full.ok, (what, v, r.report(new), full.report(new))
+
+
+# Definition 1 lets a cycle avoid the goal if each edge either lowers rgrad
+# or has a violated env goal at both ends; U1 -> U2 -> U3 -> U1 does so with
+# ranks 3, 2, 1 and e false at U3 and U1, yet meets e at U2: a losing cycle
+# with a valid annotation, which only the SCC objective sees.
+HIDDEN = """\
+ENV: e;
+SYS: x [0,4];
+ENVINIT: !e;
+ENVTRANS: [](e' <-> x = 1);
+ENVGOAL: []<> e;
+SYSINIT: x = 0;
+SYSGOAL: []<> x = 4;
+"""
+
+
+@pytest.mark.parametrize("annotation", [True, False])
+def test_bad_cycle_once_unreachable_is_found_when_an_edge_reaches_it(annotation):
+    """The old automaton passes: its losing cycle is unreachable.  The new one
+    redirects only the initial node's edge into it; verify_local re-checks
+    the unchanged nodes that were unreachable, and finds the cycle."""
+    game = compile_spec(parse_spec(HIDDEN, "<hidden>"))
+    u1, u2, u3 = Node((0, 1), 0, 3, False, [3]), Node((1, 2), 0, 2, False, [4]), Node((0, 3), 0, 1, False, [2])
+    old = Strategy([("e", None)], [("x", (0, 4))], [
+        Node((0, 0), 0, 1, True, [1]), Node((0, 4), 0, 0, False, [0]), u1, u2, u3])
+    assert verify(game, old, annotation=annotation).ok
+    new = Strategy(old.env, old.sys, list(old.nodes))
+    new.nodes[0] = Node((0, 0), 0, 4, True, [2])
+    full = verify(game, new, annotation=annotation)
+    assert full.kinds() == {"objective"}
+    region = game.state_cube((0, 0))
+    r = verify_local(game, old, new, region, annotation=annotation, original_game=game)
+    assert "kept as they were" in r.checks[0], r.checks[0]
+    assert r.kinds() == {"objective"}
+
+
+def test_unpatched_strategy_is_rechecked_in_n_against_the_changed_game(patched):
+    """The old automaton itself (every node shared, none changed) against the
+    changed game: its nodes in N move into the blocked cell, and are
+    re-checked because their state lies in N."""
+    game, changed, old, _, region = patched
+    new = Strategy(old.env, old.sys, list(old.nodes))
+    full, r = verify(changed, new), local(patched, new)
+    assert "kept as they were" in r.checks[0]
+    assert not full.ok and not r.ok
+    assert r.kinds() == full.kinds()

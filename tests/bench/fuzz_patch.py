@@ -13,6 +13,11 @@ realizable, and its result must pass the full ``verify`` against the
 changed game.  Exit 1 if any trial missed a realizable change, returned an
 invalid strategy or raised an internal error.
 
+``--mutate K`` also checks the incremental verifier: K random one-node
+mutations of each patched strategy, made as a patch makes changes (a
+fresh Node in place of the shared one), must get the same verdict from
+``verify_local`` as from the full ``verify``.
+
 ``--random K`` adds K random small specs (``tests/gen.py``'s
 ``random_spec``, seeded by ``--seed``; the realizable ones are kept), and
 ``--gr1py`` patches, for those, gr1py's strategy instead of ours (foreign
@@ -33,11 +38,12 @@ from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.grammar.ast import InitMode
 from gr1patch.grammar.errors import InputError
-from gr1patch.solver.changes import apply_changes
+from gr1patch.solver.automaton import Node, Strategy
+from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.patch import PatchError, patch
 from gr1patch.solver.realizability import realizable
 from gr1patch.solver.synth import Unrealizable, synthesize
-from gr1patch.solver.verify import verify
+from gr1patch.solver.verify import verify, verify_local
 from gr1patch.specs.families import arbiter, lift
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/, for gen
@@ -165,6 +171,28 @@ def change(rng: random.Random, spec, strategy) -> str:
     return "".join(values(nodes[u].state) + "\n" for u in sorted(near)) + cmd + "\n"
 
 
+def mutant(rng: random.Random, strategy: Strategy) -> Strategy:
+    """``strategy`` with one node replaced by a changed copy (the rest shared)."""
+    nodes = list(strategy.nodes)
+    v = rng.randrange(len(nodes))
+    n = nodes[v]
+    node = nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+    what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state"])
+    if what == "drop" and node.trans:
+        node.trans.pop(rng.randrange(len(node.trans)))
+    elif what in ("redirect", "drop"):
+        node.trans.append(rng.randrange(len(nodes)))
+    elif what == "rgrad":
+        node.rgrad = rng.randrange(0, max(m.rgrad for m in nodes) + 2)
+    elif what == "mode":
+        node.mode = rng.randrange(max(m.mode for m in nodes) + 1)
+    elif what == "initial":
+        node.initial = not node.initial
+    else:
+        node.state = nodes[rng.randrange(len(nodes))].state
+    return Strategy(strategy.env, strategy.sys, nodes, strategy.extra)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=1000)
@@ -174,6 +202,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="gr1c corpus directory (its small specs join the families); 'none' to skip")
     ap.add_argument("--random", type=int, default=0, metavar="K",
                     help="also K random small specs (seeded by --seed)")
+    ap.add_argument("--mutate", type=int, default=0, metavar="K",
+                    help="also K mutations per patched strategy, verify_local against verify")
     ap.add_argument("--gr1py", action="store_true",
                     help="for the random specs, patch gr1py's strategies (needs gr1py)")
     args = ap.parse_args(argv)
@@ -219,11 +249,24 @@ def main(argv: list[str] | None = None) -> int:
         else:
             counts["patched" + (" (strategy unchanged)" if report.unchanged else "")
                    + (" after growing N" if report.grow_steps else "")] += 1
+            region = neighbourhood_bdd(game, changes) & game.care
+            for _ in range(args.mutate if result.nodes else 0):
+                bad = mutant(rng, result)
+                full = verify(changed, bad, init=init).ok
+                local = verify_local(changed, strategy, bad, region, init=init, original_game=game)
+                if local.ok != full:
+                    counts["verify_local DISAGREED with verify"] += 1
+                    print("DISAGREED", where, f"full {full}, local {local.ok}: {local.checks[0]}")
+                else:
+                    how = ("shared nodes" if "kept as they were" in local.checks[0]
+                           else "key matching" if local.checks[0].startswith("incremental") else "full")
+                    counts[f"mutants {'accepted' if full else 'rejected'} by both ({how})"] += 1
     print(f"{args.trials} trials on {len(names)} specs, init {init.name}, seed {args.seed}, "
           f"{time.perf_counter() - t0:.0f} s")
     for what, n in sorted(counts.items()):
         print(f"  {n:6d}  {what}")
-    bad = counts["MISSED a realizable change"] + counts["INTERNAL error"] + counts["INVALID result"]
+    bad = (counts["MISSED a realizable change"] + counts["INTERNAL error"] + counts["INVALID result"]
+           + counts["verify_local DISAGREED with verify"])
     return 1 if bad else 0
 
 
