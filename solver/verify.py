@@ -888,13 +888,13 @@ def verify_local(
     ``original_game`` is missing, or initial conditions or goals differ,
     the full ``verify`` runs instead and ``checks[0]`` says why.
 
-    When at least half the new nodes are the old automaton's own Node
-    objects at the same id, as a patch leaves them, ``_verify_shared``
-    decides what to re-check by identity instead (its docstring says how
-    and why that suffices): O(nodes) only in passes at C speed, a walk of
-    the old automaton and the objective's search along the touched nodes'
-    modes.  Otherwise (the strategies were read or copied separately, or a
-    patch rescaled many ranks), as follows.
+    When at least half the new nodes are the old node at their id, or
+    differ from it only by a rank shift, as a patch leaves them,
+    ``_verify_shared`` decides what to re-check by id instead (its
+    docstring says how and why that suffices): O(nodes) only in passes at C
+    speed (the old Node objects a patch kept are found by identity), a
+    walk of the old automaton and the objective's search along the touched
+    nodes' modes.  Otherwise (the nodes were renumbered), as follows.
 
     What is re-checked (the same per-node and per-edge checks as ``verify``,
     shared code): nodes are matched to old nodes by their (state, mode) key
@@ -970,11 +970,9 @@ def verify_local(
     new, old = new_strategy.nodes, old_strategy.nodes
     n_old = len(old)
     c.edges()
-    changed = _changed_ids(new, old)
-    if 2 * len(changed) <= len(new):
-        shared = _verify_shared(c, old, region, moved, touched_nodes, changed)
-        if shared is not None:
-            return shared
+    shared = _verify_shared(c, old, region, moved, touched_nodes, _changed_ids(new, old))
+    if shared is not None:
+        return shared
 
     # Match new nodes to old ones by a (state, mode) key unique on both sides.
     old_keys = [_key(node) for node in old]
@@ -1088,36 +1086,56 @@ def _changed_ids(new: list, old: list) -> list[int]:
 
 def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touched_nodes: Iterable[int],
                    changed: list[int]) -> VerifyResult | None:
-    """``verify_local`` when most new nodes are the old automaton's own Node
-    objects at the same id, as a patch leaves them (it edits a copy-on-write
-    list of them): no node needs matching by key, and no rank needs
-    comparing across the automaton.  None when ``old``'s successor lists
-    are not node ids, which its verification rules out (the caller then
-    matches by key).
+    """``verify_local`` by node id, when at most half the new nodes differ
+    from the old node at their id other than by a rank shift: as a patch
+    leaves an automaton (it edits a copy-on-write list of the old Node
+    objects, and may shift the ranks above a gap).  No node needs matching
+    by key.  ``changed``: the ids whose Node object is not the old one (the
+    others are *shared*).  None when too many ids changed, or ``old``'s
+    successor lists are not node ids (which its verification rules out):
+    the caller then matches by key.
 
-    Such a *shared* node has the state, mode, rgrad, initial flag and
-    successor ids the old (verified) automaton gave it; a shared node whose
-    successor ids are all shared too has exactly its old edges, between
-    unchanged ends.  So the per-node and per-edge checks keep their old
-    verdict there, outside N and the changed states outside N (``moved``).
-    Re-checked (*touched*): the changed ids, the shared nodes with a
-    successor id that changed or is gone (their moves and edges read that
-    successor), the nodes in N or ``moved``, ``touched_nodes``, and the ids
-    of old nodes that were unreachable.  A bad cycle without a touched node
-    would consist of shared nodes joined by old edges, reachable in the old
-    automaton (its unreachable ids are touched) with the same goal labels,
-    which the old ``verify`` excluded; so the SCC objective is checked only
-    on cycles through touched nodes.  It is first run as if every node were
-    reachable (a superset, so a pass is a pass) and, only if that finds a
-    bad cycle, again on the reachable part.
+    A changed id whose node equals the old one but for rgrad is *re-ranked*
+    if both ranks are integers, 0 in both or in neither; the others are
+    *rewritten*.  A shared or re-ranked node has the state, mode, initial
+    flag and successor ids the old (verified) automaton gave it, and so,
+    when its successors are not rewritten, its old moves between unchanged
+    states; the per-node and per-edge checks keep their old verdict there,
+    outside N and the changed states outside N (``moved``), except rule 2's
+    rank comparison on an edge whose ends shifted by different amounts,
+    which is redone.  Re-checked in full (*touched*): the rewritten ids, the
+    nodes with a successor id rewritten or gone (their moves and edges read
+    that successor), the nodes in N or ``moved``, ``touched_nodes``, and the
+    ids of old nodes that were unreachable.  A bad cycle without a touched
+    node would consist of untouched nodes joined by old edges, reachable in
+    the old automaton (its unreachable ids are touched) with the same goal
+    labels, which the old ``verify`` excluded; so the SCC objective is
+    checked only on cycles through touched nodes.  It is first run as if
+    every node were reachable (a superset, so a pass is a pass) and, only if
+    that finds a bad cycle, again on the reachable part.
     """
     new = c.nodes
     m, n_old = len(new), len(old)
+    rewritten: list[int] = []
+    shift: dict[int, int] = {}  # re-ranked id -> new rgrad - old rgrad
+    for v in changed:
+        if v < n_old:
+            a, b = old[v], new[v]
+            if a.state == b.state and a.mode == b.mode and a.initial == b.initial and a.trans == b.trans:
+                ra, rb = a.rgrad, b.rgrad
+                if ra == rb:
+                    continue
+                if type(ra) is int and type(rb) is int and rb >= 0 and (ra == 0) == (rb == 0):
+                    shift[v] = rb - ra
+                    continue
+        rewritten.append(v)
+    if 2 * len(rewritten) > m:
+        return None
     old_succs = list(map(_TRANS, old))
-    ids = set(changed)
+    ids = set(rewritten)
     ids.update(range(m, n_old))
     lists = list(map(_TRANS, new))
-    for v in changed:
+    for v in rewritten:
         lists[v] = ()  # touched anyway; and its list may hold anything
     pointing = compress(range(m), map(operator.not_, map(ids.isdisjoint, lists)))
 
@@ -1135,7 +1153,7 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
         return None
 
     in_region = _nodes_in(c.game, region, c.strategy)
-    touched = set(changed)
+    touched = set(rewritten)
     touched.update(pointing)
     touched.update(in_region)
     touched.update(moved)
@@ -1145,8 +1163,8 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
 
     c.domains(order)
     c._rankable = _Lazy(lambda k: c.good[k] and c.in_range(k))
-    was_initial = [old[u].state for u in chain(changed, range(m, n_old)) if u < n_old and old[u].initial]
-    is_initial = [new[v].state for v in changed if new[v].initial]
+    was_initial = [old[u].state for u in chain(rewritten, range(m, n_old)) if u < n_old and old[u].initial]
+    is_initial = [new[v].state for v in rewritten if new[v].initial]
     if not _same_multiset(was_initial, is_initial) or any(new[v].initial and not c.good[v] for v in order):
         c.initial()
     c.moves(order)
@@ -1158,6 +1176,19 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
             for w in c.succs[v]:
                 c.annotation_edge(v, w)
                 edges_checked += 1
+        if shift:
+            # Rule 2 compares the ranks of an edge's ends: redone where
+            # they shifted by different amounts (an untouched end that is
+            # not re-ranked kept its rank).
+            into = set(shift)
+            ends = set(compress(range(m), map(operator.not_, map(into.isdisjoint, lists))))
+            ends.update(shift)
+            for v in sorted(ends - touched):
+                sv = shift.get(v, 0)
+                for w in c.succs[v]:
+                    if shift.get(w, 0) != sv:
+                        c.annotation_edge(v, w)
+                        edges_checked += 1
 
     sources = {v for v in order if c.good[v]}
     real = c.res
@@ -1183,7 +1214,8 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     real.checks.insert(
         0,
         f"incremental: {len(touched)} of {m} node(s) re-checked ({len(in_region)} in N), "
-        f"{edges_checked} edge(s), {where}; {m - len(changed)} node(s) kept as they were",
+        f"{edges_checked} edge(s), {where}; {m - len(rewritten)} node(s) kept as they were"
+        + (f" ({len(shift)} re-ranked)" if shift else ""),
     )
     return real
 

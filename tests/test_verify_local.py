@@ -260,17 +260,34 @@ def test_objective_through_touched_node_without_annotation():
     assert r.kinds() == {"objective"} == verify(changed, new, annotation=False).kinds()
 
 
+def renumbered(strategy: Strategy, seed: int) -> Strategy:
+    """The same automaton with its nodes in another order (ids remapped)."""
+    import random
+
+    order = list(range(len(strategy.nodes)))
+    random.Random(seed).shuffle(order)
+    where = {old: new for new, old in enumerate(order)}
+    nodes = [copy.deepcopy(strategy.nodes[u]) for u in order]
+    for n in nodes:
+        n.trans = [where[x] for x in n.trans]
+    return Strategy(strategy.env, strategy.sys, nodes)
+
+
 @pytest.mark.parametrize("fixture", ["patched", "env_blocked"])
 @pytest.mark.parametrize("seed", range(4))
-def test_random_mutations_agree_with_full_verify(request, fixture, seed):
-    """Soundness on random single mutations: verify_local fails exactly when verify does."""
+@pytest.mark.parametrize("ids", ["kept", "renumbered"])
+def test_random_mutations_agree_with_full_verify(request, fixture, seed, ids):
+    """Soundness on random single mutations: verify_local fails exactly when
+    verify does.  With the ids kept (a copy of every node) nodes are compared
+    by id where the patch rewrote at most half of them; renumbered, they are
+    matched by (state, mode)."""
     import random
 
     rng = random.Random(seed)
     patched = request.getfixturevalue(fixture)
     game, changed, old, new0, region = patched
     for _ in range(15):
-        new = copy.deepcopy(new0)
+        new = copy.deepcopy(new0) if ids == "kept" else renumbered(new0, seed)
         v = rng.randrange(len(new.nodes))
         node = new.nodes[v]
         what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial"])
@@ -286,6 +303,9 @@ def test_random_mutations_agree_with_full_verify(request, fixture, seed):
             node.initial = not node.initial
         full = verify(changed, new)
         r = local(patched, new)
+        assert r.checks[0].startswith("incremental:")
+        if ids == "renumbered":
+            assert "kept as they were" not in r.checks[0], r.checks[0]
         assert r.ok == full.ok, (what, v, r.report(new), full.report(new))
 
 
@@ -389,4 +409,23 @@ def test_unpatched_strategy_is_rechecked_in_n_against_the_changed_game(patched):
     full, r = verify(changed, new), local(patched, new)
     assert "kept as they were" in r.checks[0]
     assert not full.ok and not r.ok
+    assert r.kinds() == full.kinds()
+
+
+@pytest.mark.parametrize("rank, kind", [(0, "annotation-goal"), (5, "annotation-goal"), (-1, "annotation-range")],
+                         ids=["to-zero", "from-zero", "negative"])
+def test_rank_moved_to_or_from_zero_outside_n_caught(patched, rank, kind):
+    """A node outside N whose only change is its rgrad is re-ranked, not
+    re-checked in full, unless its rank became 0, stopped being 0 or is no
+    rank: rules 1 (0 exactly at goal states) and the range must be looked
+    at again."""
+    game, changed, old, new0, region = patched
+    inside = set(in_region(patched, new0))
+    v = next(i for i, n in enumerate(new0.nodes) if i not in inside and (n.rgrad == 0) == (rank == 5))
+    new = Strategy(new0.env, new0.sys, list(new0.nodes))
+    n = new.nodes[v]
+    new.nodes[v] = Node(n.state, n.mode, rank, n.initial, list(n.trans))
+    full, r = verify(changed, new), local(patched, new)
+    assert kind in full.kinds()
+    assert "kept as they were" in r.checks[0]
     assert r.kinds() == full.kinds()

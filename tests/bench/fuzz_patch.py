@@ -183,7 +183,7 @@ def mutant(rng: random.Random, strategy: Strategy) -> Strategy:
     elif what in ("redirect", "drop"):
         node.trans.append(rng.randrange(len(nodes)))
     elif what == "rgrad":
-        node.rgrad = rng.randrange(0, max(m.rgrad for m in nodes) + 2)
+        node.rgrad = rng.choice([0, -1, node.rgrad + 1, rng.randrange(0, max(m.rgrad for m in nodes) + 2)])
     elif what == "mode":
         node.mode = rng.randrange(max(m.mode for m in nodes) + 1)
     elif what == "initial":
