@@ -171,8 +171,9 @@ def change(rng: random.Random, spec, strategy) -> str:
     return "".join(values(nodes[u].state) + "\n" for u in sorted(near)) + cmd + "\n"
 
 
-def mutant(rng: random.Random, strategy: Strategy) -> Strategy:
-    """``strategy`` with one node replaced by a changed copy (the rest shared)."""
+def mutant(rng: random.Random, strategy: Strategy) -> tuple[Strategy, str]:
+    """``strategy`` with one node replaced by a changed copy (the rest
+    shared), and what was changed."""
     nodes = list(strategy.nodes)
     v = rng.randrange(len(nodes))
     n = nodes[v]
@@ -190,7 +191,7 @@ def mutant(rng: random.Random, strategy: Strategy) -> Strategy:
         node.initial = not node.initial
     else:
         node.state = nodes[rng.randrange(len(nodes))].state
-    return Strategy(strategy.env, strategy.sys, nodes, strategy.extra)
+    return Strategy(strategy.env, strategy.sys, nodes, strategy.extra), f"node {v}: {n} -> {node}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -251,12 +252,12 @@ def main(argv: list[str] | None = None) -> int:
                    + (" after growing N" if report.grow_steps else "")] += 1
             region = neighbourhood_bdd(game, changes) & game.care
             for _ in range(args.mutate if result.nodes else 0):
-                bad = mutant(rng, result)
+                bad, how = mutant(rng, result)
                 full = verify(changed, bad, init=init).ok
                 local = verify_local(changed, strategy, bad, region, init=init, original_game=game)
                 if local.ok != full:
                     counts["verify_local DISAGREED with verify"] += 1
-                    print("DISAGREED", where, f"full {full}, local {local.ok}: {local.checks[0]}")
+                    print("DISAGREED", where, f"full {full}, local {local.ok}: {local.checks[0]}; {how}")
                 else:
                     how = ("shared nodes" if "kept as they were" in local.checks[0]
                            else "key matching" if local.checks[0].startswith("incremental") else "full")
