@@ -387,23 +387,24 @@ class _Checker:
                 self.good[i] = False
                 res.add("domain", "; ".join(bad), [i], [self.named(st)])
 
-    def edges(self) -> None:
-        """Successor ids that are nodes (every node: no BDD work)."""
+    def edges(self, which: Iterable[int] | None = None) -> None:
+        """Successor ids that are nodes (no BDD work): of every node, or of
+        the nodes ``which`` when the others' are known to be."""
         nodes, n = self.nodes, len(self.nodes)
         transes = list(map(_TRANS, nodes))
-        if _all_node_ids(transes, n):
-            self.succs = transes
-            return
-        succs = []
-        for i, trans in enumerate(transes):
+        self.succs = transes
+        if which is None:
+            if _all_node_ids(transes, n):
+                return
+            which = range(n)
+        for i in which:
+            trans = transes[i]
             if _node_ids(trans, n):
-                succs.append(trans)
                 continue
             for j in trans:
                 if not (isinstance(j, int) and 0 <= j < n):
                     self.res.add("edge", f"successor {j!r} is not a node (0..{n - 1})", [i])
-            succs.append([j for j in trans if isinstance(j, int) and 0 <= j < n])
-        self.succs = succs
+            transes[i] = [j for j in trans if isinstance(j, int) and 0 <= j < n]
 
     def initial_nodes(self) -> list[int]:
         return [i for i, n in enumerate(self.nodes) if n.initial and self.good[i]]
@@ -969,10 +970,10 @@ def verify_local(
         return c.res
     new, old = new_strategy.nodes, old_strategy.nodes
     n_old = len(old)
-    c.edges()
     shared = _verify_shared(c, old, region, moved, touched_nodes, _changed_ids(new, old))
     if shared is not None:
         return shared
+    c.edges()
 
     # Match new nodes to old ones by a (state, mode) key unique on both sides.
     old_keys = [_key(node) for node in old]
@@ -1137,7 +1138,7 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     lists = list(map(_TRANS, new))
     for v in rewritten:
         lists[v] = ()  # touched anyway; and its list may hold anything
-    pointing = compress(range(m), map(operator.not_, map(ids.isdisjoint, lists)))
+    pointing = list(compress(range(m), map(operator.not_, map(ids.isdisjoint, lists))))
 
     old_reach = bytearray(n_old)
     stack = [u for u, n in enumerate(old) if n.initial]
@@ -1152,6 +1153,8 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     except (IndexError, TypeError):  # not a verified automaton after all (ids are checked on the new one)
         return None
 
+    # The other nodes' successor ids are the old ones, and none is gone.
+    c.edges(sorted(chain(rewritten, pointing)))
     in_region = _nodes_in(c.game, region, c.strategy)
     touched = set(rewritten)
     touched.update(pointing)
@@ -1321,8 +1324,14 @@ def _entering(game: Any, diff: _Difference, strategy: Strategy) -> list[int]:
     if not removed:
         return []
     nodes, k = strategy.nodes, len(game.env_vars)
-    into = {w for w, node in enumerate(nodes) if tuple(node.state[:k]) in removed}
-    entering = [v for v, node in enumerate(nodes) if _meets(into, node.trans)]
+    # At C speed where the states are tuples and the successor lists hashable ids.
+    try:
+        env_parts = map(operator.itemgetter(slice(0, k)), map(_STATE, nodes))
+        into = set(compress(range(len(nodes)), map(removed.__contains__, env_parts)))
+        entering = list(compress(range(len(nodes)), map(operator.not_, map(into.isdisjoint, map(_TRANS, nodes)))))
+    except TypeError:
+        into = {w for w, node in enumerate(nodes) if tuple(node.state[:k]) in removed}
+        entering = [v for v, node in enumerate(nodes) if _meets(into, node.trans)]
     if not entering:
         return []
     inside = _GoalTable(game, diff.restricted)

@@ -345,7 +345,7 @@ def test_random_mutations_of_shared_nodes_agree_with_full_verify(request, fixtur
         v = rng.randrange(len(new.nodes))
         n = new.nodes[v]
         node = new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
-        what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state"])
+        what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state", "dangling", "gone"])
         if what == "drop" and node.trans:
             node.trans.pop(rng.randrange(len(node.trans)))
         elif what == "redirect" and node.trans:
@@ -356,9 +356,13 @@ def test_random_mutations_of_shared_nodes_agree_with_full_verify(request, fixtur
             node.mode = 1 - node.mode
         elif what == "initial":
             node.initial = not node.initial
-        else:
+        elif what == "state":
             other = new.nodes[rng.randrange(len(new.nodes))]
             node.state = other.state
+        elif what == "dangling":
+            node.trans.append(len(new.nodes) + rng.randrange(3))
+        else:  # the last node dropped: its predecessors point past the end
+            new.nodes.pop()
         full = verify(changed, new)
         r = local(patched, new)
         assert "kept as they were" in r.checks[0], r.checks[0]

@@ -178,7 +178,7 @@ def mutant(rng: random.Random, strategy: Strategy) -> tuple[Strategy, str]:
     v = rng.randrange(len(nodes))
     n = nodes[v]
     node = nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
-    what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state"])
+    what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state", "dangling", "gone"])
     if what == "drop" and node.trans:
         node.trans.pop(rng.randrange(len(node.trans)))
     elif what in ("redirect", "drop"):
@@ -189,8 +189,12 @@ def mutant(rng: random.Random, strategy: Strategy) -> tuple[Strategy, str]:
         node.mode = rng.randrange(max(m.mode for m in nodes) + 1)
     elif what == "initial":
         node.initial = not node.initial
-    else:
+    elif what == "state":
         node.state = nodes[rng.randrange(len(nodes))].state
+    elif what == "dangling":
+        node.trans.append(len(nodes) + rng.randrange(3))
+    elif len(nodes) > 1:  # the last node dropped: its predecessors point past the end
+        nodes.pop()
     return Strategy(strategy.env, strategy.sys, nodes, strategy.extra), f"node {v}: {n} -> {node}"
 
 
