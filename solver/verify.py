@@ -287,10 +287,15 @@ class _Checker:
         self.init = init
         self.annotation = annotation
         nodes = strategy.nodes
+        # Each pass over the Node objects costs about 0.1 us a node (they
+        # lie all over the heap): read their successor lists and initial
+        # flags once, for the counts here and the checks later.
+        self.transes: list = list(map(_TRANS, nodes))
+        self.initial_flags: list = list(map(_INITIAL, nodes))
         self.res = VerifyResult(
             nodes=len(nodes),
-            edges=sum(map(len, map(_TRANS, nodes))),
-            initial=sum(map(bool, map(_INITIAL, nodes))),
+            edges=sum(map(len, self.transes)),
+            initial=sum(map(bool, self.initial_flags)),
             annotation=annotation,
             init=init,
             reach=reach,
@@ -390,8 +395,8 @@ class _Checker:
     def edges(self, which: Iterable[int] | None = None) -> None:
         """Successor ids that are nodes (no BDD work): of every node, or of
         the nodes ``which`` when the others' are known to be."""
-        nodes, n = self.nodes, len(self.nodes)
-        transes = list(map(_TRANS, nodes))
+        n = len(self.nodes)
+        transes = list(self.transes)
         self.succs = transes
         if which is None:
             if _all_node_ids(transes, n):
@@ -407,7 +412,8 @@ class _Checker:
             transes[i] = [j for j in trans if isinstance(j, int) and 0 <= j < n]
 
     def initial_nodes(self) -> list[int]:
-        return [i for i, n in enumerate(self.nodes) if n.initial and self.good[i]]
+        good = self.good
+        return [i for i in compress(range(len(good)), self.initial_flags) if good[i]]
 
     # -- 2. initial coverage ------------------------------------------------
     def initial(self) -> None:
@@ -1132,16 +1138,25 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
         rewritten.append(v)
     if 2 * len(rewritten) > m:
         return None
-    old_succs = list(map(_TRANS, old))
+    # The old successor lists and initial flags: a shared node's are the new ones.
+    k = min(m, n_old)
+    old_succs = c.transes[:k]
+    old_succs.extend(n.trans for n in old[k:])
+    for v in changed:
+        if v < k:
+            old_succs[v] = old[v].trans
+    changed_ids = set(changed)
+    stack = [u for u in compress(range(k), c.initial_flags) if u not in changed_ids]
+    stack.extend(v for v in chain(changed, range(k, n_old)) if v < n_old and old[v].initial)
+
     ids = set(rewritten)
     ids.update(range(m, n_old))
-    lists = list(map(_TRANS, new))
+    lists = list(c.transes)
     for v in rewritten:
         lists[v] = ()  # touched anyway; and its list may hold anything
     pointing = list(compress(range(m), map(operator.not_, map(ids.isdisjoint, lists))))
 
     old_reach = bytearray(n_old)
-    stack = [u for u, n in enumerate(old) if n.initial]
     for u in stack:
         old_reach[u] = 1
     try:
