@@ -14,6 +14,8 @@ import click
 
 from gr1patch.grammar.ast import InitMode
 from gr1patch.grammar.errors import InputError
+from gr1patch.solver.automaton import changed_nodes
+from gr1patch.solver.formats import write_dot
 
 # gr1c's exit codes, so scripts written for gr1c keep working.
 EXIT_OK = 0
@@ -193,3 +195,13 @@ class Progress:
             self.stream.write("\r\033[K")
             self.stream.flush()
             self.drawn = False
+
+
+def dot_diff(old, new, what: str) -> str:
+    """DOT of ``new`` with the nodes it does not share with ``old`` marked
+    (``automaton.changed_nodes``) and a caption saying how many, against
+    ``what``."""
+    marked, gone = changed_nodes(old, new)
+    caption = (f"red dashed outline: {len(marked)} of {len(new.nodes)} node(s) new or rewired "
+               f"against {what}; {gone} (state, mode) pair(s) of it gone")
+    return write_dot(new, changed=marked, caption=caption)

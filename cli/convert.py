@@ -14,7 +14,7 @@ from gr1patch.solver.annotate import AnnotationError, recompute_annotation
 from gr1patch.solver.formats import WRITERS, check_variables, detect_format, not_a_strategy, read_strategy
 from gr1patch.solver.verify import mark_initial, verify
 
-from .common import EXIT_NEGATIVE, guarded, read_input, write_output
+from .common import EXIT_NEGATIVE, dot_diff, guarded, read_input, write_output
 from .verify import _aut_version
 
 
@@ -36,13 +36,20 @@ from .verify import _aut_version
               help="Replace the goal modes and reach annotation by a Definition 1 annotation "
                    "computed from the automaton (for gr1c's strategies; needs --spec).  The "
                    "strategy must verify without its annotation.")
+@click.option("--diff", "diff_path", default=None, metavar="OLD",
+              help="With -t dot: mark the nodes that STRATEGY does not share with the strategy OLD "
+                   "(same (state, mode), initial flag and successors), e.g. what a patch changed.")
 @guarded
-def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, recompute: bool) -> None:
+def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, recompute: bool,
+            diff_path: str | None) -> None:
     """Convert STRATEGY (gr1c JSON or aut, auto-detected; - for stdin) to another format.
 
     DOT and txt label states by variable name (from the JSON, or the spec for aut).
     Exit 0, 1 when --recompute-annotation finds the strategy not winning, 2 on bad input.
     """
+    if diff_path is not None and fmt != "dot":
+        raise click.BadParameter(f"--diff marks nodes in a drawing: it needs -t dot, not -t {fmt}",
+                                 param_hint="--diff")
     text, name = read_input(strategy)
     if text.strip() and detect_format(text) == "aut":
         not_a_strategy(text, name)
@@ -67,6 +74,19 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, 
         result = _recompute(result, spec, name, v0)
         if result is None:
             sys.exit(EXIT_NEGATIVE)
+    if diff_path is not None:
+        old_text, old_name = read_input(diff_path)
+        if old_text.strip() and detect_format(old_text) == "aut":
+            not_a_strategy(old_text, old_name)
+            if spec is None:
+                raise InputError("OLD is in aut format, which does not name its variables: "
+                                 "give the specification with --spec SPEC", old_name)
+        before = read_strategy(old_text, old_name, spec)
+        if before.variables != result.variables:
+            raise InputError(f"OLD declares other variables than {name}: they are not two strategies "
+                             "of one game", old_name)
+        write_output(dot_diff(before, result, old_name), output)
+        return
     write_output(WRITERS[fmt](result), output)
 
 

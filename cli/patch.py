@@ -31,6 +31,7 @@ from .common import (
     EXIT_NEGATIVE,
     Progress,
     bdd_option,
+    dot_diff,
     guarded,
     init_option,
     read_input,
@@ -188,7 +189,7 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
     data["verify"] = verification
     if report_path is not None:
         write_output(json.dumps(data, indent=2) + "\n", report_path)
-    out = WRITERS[fmt](result)
+    out = dot_diff(strategy, result, "the input strategy") if fmt == "dot" else WRITERS[fmt](result)
     write_output(out, output)
     if outcome is not None and fmt in ("json", "aut"):
         record(changed, init, out)  # the next patch in a chain need not check it again

@@ -65,3 +65,26 @@ class Strategy:
     def state_dict(self, i: int) -> dict[str, int]:
         """Node ``i``'s state by variable name."""
         return {name: v for (name, _), v in zip(self.variables, self.nodes[i].state)}
+
+
+def changed_nodes(old: Strategy, new: Strategy) -> tuple[set[int], int]:
+    """(ids of ``new``'s nodes that are not in ``old``, number of ``old``'s
+    (state, mode) keys missing from ``new``), for a reviewer's view of a
+    patch.  A node is unchanged when ``old`` has a node of its (state, mode)
+    with the same initial flag and the same successors' (state, mode)s;
+    ranks are not compared (a patch may shift a whole mode's).  Matching is
+    by key, not by id, so the two may come from separate files."""
+    def key(nodes: list[Node], i: int) -> tuple:
+        n = nodes[i]
+        return (tuple(n.state), n.mode)
+
+    def shape(nodes: list[Node], i: int) -> tuple:
+        n = nodes[i]
+        return (bool(n.initial), frozenset(key(nodes, j) for j in n.trans if 0 <= j < len(nodes)))
+
+    before: dict[tuple, set] = {}
+    for i in range(len(old.nodes)):
+        before.setdefault(key(old.nodes, i), set()).add(shape(old.nodes, i))
+    changed = {i for i in range(len(new.nodes)) if shape(new.nodes, i) not in before.get(key(new.nodes, i), ())}
+    now = {key(new.nodes, i) for i in range(len(new.nodes))}
+    return changed, sum(1 for k in before if k not in now)

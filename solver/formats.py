@@ -235,14 +235,21 @@ def _dot_label(strategy: Strategy, i: int, names: bool, per_line: int = 5) -> st
     return "\n".join([strategy.node_name(i), *rows, f"mode {n.mode}, rgrad {n.rgrad}"])
 
 
-def write_dot(strategy: Strategy, names: bool = True) -> str:
+#: Outline of the nodes a diff marks (``write_dot``'s ``changed``).
+CHANGED_COLOUR = "#d62728"
+
+
+def write_dot(strategy: Strategy, names: bool = True, changed: set[int] | None = None,
+              caption: str | None = None) -> str:
     """Graphviz digraph (FORMATS.md section 5) for review.
 
     Node label: id, the state (``x=1, Y_c=4`` with ``names``, else the value
     tuple), ``mode`` and ``rgrad``.  Fill colour by mode; initial nodes have
     a double border and an arrow from an invisible start point.  In a
     reachability game's strategy (``extra`` says so) a goal node, where the
-    play ends, has a bold outline and says so.
+    play ends, has a bold outline and says so.  ``changed``: nodes drawn with
+    a thick red outline and a dashed border (what a patch added or rewired,
+    see ``automaton.changed_nodes``); ``caption``: a label under the graph.
     """
     reach = strategy.extra.get("game") == GAME_REACHABILITY
     out = [
@@ -250,6 +257,8 @@ def write_dot(strategy: Strategy, names: bool = True) -> str:
         '  node [shape=box, style="rounded,filled", fontname="Helvetica", fontsize=10];',
         "  edge [arrowsize=0.7];",
     ]
+    if caption is not None:
+        out.append(f"  label={_dot_string(caption)}; labelloc=b; fontname=\"Helvetica\"; fontsize=11;")
     for i, n in enumerate(strategy.nodes):
         colour = _MODE_COLOURS[n.mode % len(_MODE_COLOURS)] if n.mode >= 0 else "#ffffff"
         attrs = f"label={_dot_string(_dot_label(strategy, i, names))}, fillcolor=\"{colour}\""
@@ -258,6 +267,8 @@ def write_dot(strategy: Strategy, names: bool = True) -> str:
             attrs = f"label={_dot_string(label)}, fillcolor=\"{colour}\", penwidth=3"
         if n.initial:
             attrs += ", peripheries=2"
+        if changed is not None and i in changed:
+            attrs += f', color="{CHANGED_COLOUR}", penwidth=3, style="rounded,filled,dashed"'
         out.append(f'  n{i} [{attrs}];')
     for i, n in enumerate(strategy.nodes):
         if n.initial:

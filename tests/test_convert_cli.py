@@ -119,3 +119,25 @@ def test_convert_stdin():
     r = CliRunner().invoke(cli, ["convert", "-", "-t", "aut"], input=write_json(small(), date=DATE))
     assert r.exit_code == 0
     assert r.stdout.startswith("1\n")
+
+
+def test_convert_dot_diff_marks_what_differs(files):
+    other = small()
+    other.nodes[1] = Node((1, 16, 0), 0, 0, False, [0, 1])  # another state
+    (files / "t.json").write_text(write_json(other, date=DATE))
+    r = run("convert", files / "t.json", "-t", "dot", "--diff", files / "s.json")
+    assert r.exit_code == 0, r.output
+    marked = [line.split()[0] for line in r.stdout.splitlines() if line.startswith("  n") and "dashed" in line]
+    assert marked == ["n0", "n1"]  # n1 is new, n0 now leads to it
+    assert "2 of 2 node(s) new or rewired against" in r.stdout and "1 (state, mode) pair(s) of it gone" in r.stdout
+
+
+def test_convert_diff_needs_dot_and_one_game(files, tmp_path):
+    r = run("convert", files / "s.json", "-t", "json", "--diff", files / "s.json")
+    assert r.exit_code == 2 and "--diff" in r.output and "-t dot" in r.output
+    foreign = Strategy([("z", None)], list(SYS), [Node((0, 1), 0, 0, True, [0])])
+    (tmp_path / "f.json").write_text(write_json(foreign, date=DATE))
+    r = run("convert", files / "s.json", "-t", "dot", "--diff", tmp_path / "f.json")
+    assert r.exit_code == 2 and "other variables" in r.output
+    r = run("convert", files / "s.json", "-t", "dot", "--diff", files / "s.aut")
+    assert r.exit_code == 2 and "--spec" in r.output

@@ -212,6 +212,14 @@ def test_dot_labels_and_markers():
     assert "(0, 3, 1, 4)" in write_dot(small(), names=False)
 
 
+def test_dot_marks_changed_nodes_and_captions():
+    text = write_dot(small(), changed={1}, caption='2 "new"')
+    marked = [line.split()[0] for line in text.splitlines() if line.startswith("  n") and "dashed" in line]
+    assert marked == ["n1"]
+    assert 'label="2 \\"new\\""; labelloc=b;' in text
+    assert "dashed" not in write_dot(small())
+
+
 def test_dot_escapes_quotes():
     s = small()
     s.source_ids = ['a"b', "c\\d", "e", "f"]
@@ -229,7 +237,8 @@ def test_dot_accepted_by_graphviz(names):
     s = small()
     s.source_ids = ['a"b', "c\\d", "0x1e7c8f0", "{}<>|"]
     for strategy in (s, small(), Strategy(list(ENV), list(SYS), [])):
-        r = subprocess.run([DOT, "-Tsvg"], input=write_dot(strategy, names=names),
+        r = subprocess.run([DOT, "-Tsvg"], input=write_dot(strategy, names=names,
+                                                            changed={0}, caption='a "diff"\nb'),
                            capture_output=True, text=True, timeout=60)
         assert r.returncode == 0, r.stderr
         assert "<svg" in r.stdout

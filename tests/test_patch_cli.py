@@ -74,6 +74,10 @@ def test_other_output_formats(nominal, fmt):
     r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-t", fmt])
     assert r.exit_code == 0, r.output
     assert r.output.strip()
+    if fmt == "dot":  # what the patch changed is marked, and counted under the graph
+        marked = sum(1 for line in r.stdout.splitlines() if line.startswith("  n") and "dashed" in line)
+        assert marked > 0
+        assert f"outline: {marked} of " in r.stdout and "against the input strategy" in r.stdout
 
 
 def test_aut_input(nominal, tmp_path):
