@@ -190,6 +190,11 @@ class VerifyResult:
         }
 
 
+def _in_range(node: Any, n_goals: int) -> bool:
+    return (isinstance(node.mode, int) and 0 <= node.mode < n_goals
+            and isinstance(node.rgrad, int) and node.rgrad >= 0)
+
+
 def _fmt_state(d: dict[str, int]) -> str:
     return "(" + ", ".join(f"{k}={v}" for k, v in d.items()) + ")" if d else "()"
 
@@ -350,9 +355,7 @@ class _Checker:
         return s
 
     def in_range(self, i: int) -> bool:
-        node = self.nodes[i]
-        return (isinstance(node.mode, int) and 0 <= node.mode < self.n_goals
-                and isinstance(node.rgrad, int) and node.rgrad >= 0)
+        return _in_range(self.nodes[i], self.n_goals)
 
     # -- 1. variables, domains, edges --------------------------------------
     def variables(self) -> bool:
@@ -1180,7 +1183,10 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     order = sorted(touched)
 
     c.domains(order)
-    c._rankable = _Lazy(lambda k: c.good[k] and c.in_range(k))
+    # (not a closure over c: a cycle through the checker would keep its
+    # BDDs alive past the command, which CUDD reports at exit)
+    good, nodes, n_goals = c.good, c.nodes, c.n_goals
+    c._rankable = _Lazy(lambda k: good[k] and _in_range(nodes[k], n_goals))
     was_initial = [old[u].state for u in chain(rewritten, range(m, n_old)) if u < n_old and old[u].initial]
     is_initial = [new[v].state for v in rewritten if new[v].initial]
     if not _same_multiset(was_initial, is_initial) or any(new[v].initial and not c.good[v] for v in order):

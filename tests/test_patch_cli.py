@@ -428,3 +428,28 @@ def test_patch_through_new_goal_nodes_is_reported(tmp_path):
     changed = ARBITER2.replace("SYSTRANS: [](!g1' | !g2')",
                                "SYSTRANS: [](!g1' | !g2') & []((!r1 & r2 & g1 & !g2) -> !(!g1' & !g2'))")
     assert verifies(changed, out)
+
+
+def test_commands_exit_without_cudd_complaining(tmp_path):
+    """As the console script runs them (its own process, its garbage
+    collector thresholds): no BDD may outlive the command, or CUDD prints
+    "Still N nodes referenced upon shutdown" at exit.  A reference cycle
+    through the verifier once did that after a patch that changed nothing."""
+    import subprocess
+    import sys
+
+    (tmp_path / "none.edc").write_text("# no change\n")
+    nominal, patched, dot = tmp_path / "n.json", tmp_path / "p.json", tmp_path / "p.dot"
+    commands = [
+        ["synth", SPEC, "-o", nominal],
+        ["patch", SPEC, "-a", nominal, "-e", EDC, "-o", patched, "-v"],
+        ["patch", SPEC, "-a", nominal, "-e", tmp_path / "none.edc", "-o", tmp_path / "same.json"],
+        ["patch", SPEC, "-a", nominal, "-e", EDC, "--verify", "full", "-t", "dot", "-o", dot],
+        ["verify", BLOCKED, patched],
+        ["convert", patched, "-t", "dot", "--diff", nominal],
+    ]
+    for args in commands:
+        r = subprocess.run([sys.executable, "-c", "import sys; from gr1patch.cli.main import main; main()",
+                            *map(str, args)], capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, (args, r.stderr)
+        assert "referenced" not in r.stderr and "Exception ignored" not in r.stderr, (args, r.stderr)
