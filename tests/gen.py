@@ -13,6 +13,8 @@ insertion does, or ``import tests.gen``).
   Comparison constants range one beyond the domain on each side.
 - ``reach_specs(init)``: the same, made a reachability game (``<> f``, the
   first sys goal, or no SYSGOAL).
+- ``mutate(rng, strategy, v, kinds)``: one random change of a strategy's
+  node, for checks that a verifier sees it.
 - ``init_and_spec(reach=False)``: a random init interpretation with such a spec.
 - ``spec_text(spec)``: the spec written as gr1c ``.spc`` text, every
   operator application parenthesised, so that ``parse_spec(spec_text(s))``
@@ -292,3 +294,36 @@ def random_spec(rng: random.Random) -> str:
     if env_goals:
         lines.append("ENVGOAL: " + " & ".join(f"[]<>{f}" for f in env_goals) + ";")
     return "\n".join(lines) + "\n"
+
+
+#: What ``mutate`` may do to a node.
+MUTATIONS = ("drop", "redirect", "rgrad", "mode", "initial", "state", "dangling", "gone")
+
+
+def mutate(rng: random.Random, strategy, v: int, kinds=MUTATIONS) -> str:
+    """One random change, of one of ``kinds``, to node ``v`` of ``strategy``
+    (in place; the caller copies first what must stay intact); its kind.
+    "dangling" adds a successor id past the end; "gone" drops the last node,
+    so that its predecessors point past the end."""
+    nodes = strategy.nodes
+    node = nodes[v]
+    what = rng.choice(list(kinds))
+    if what == "drop" and node.trans:
+        node.trans.pop(rng.randrange(len(node.trans)))
+    elif what in ("drop", "redirect") and not node.trans:
+        node.trans.append(rng.randrange(len(nodes)))
+    elif what == "redirect":
+        node.trans[rng.randrange(len(node.trans))] = rng.randrange(len(nodes))
+    elif what == "rgrad":
+        node.rgrad = rng.choice([0, -1, node.rgrad + 1, rng.randrange(0, max(n.rgrad for n in nodes) + 2)])
+    elif what == "mode":
+        node.mode = rng.randrange(max(n.mode for n in nodes) + 2)
+    elif what == "initial":
+        node.initial = not node.initial
+    elif what == "state":
+        node.state = nodes[rng.randrange(len(nodes))].state
+    elif what == "dangling":
+        node.trans.append(len(nodes) + rng.randrange(3))
+    elif len(nodes) > 1:
+        nodes.pop()
+    return what

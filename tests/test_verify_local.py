@@ -17,6 +17,7 @@ from gr1patch.solver.patch import PatchSession, patch
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.automaton import Node, Strategy
 from gr1patch.solver.verify import _local_precondition, _nodes_in, verify, verify_local
+from gen import mutate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
 SPEC = EXAMPLES / "gridworld.spc"
@@ -289,18 +290,7 @@ def test_random_mutations_agree_with_full_verify(request, fixture, seed, ids):
     for _ in range(15):
         new = copy.deepcopy(new0) if ids == "kept" else renumbered(new0, seed)
         v = rng.randrange(len(new.nodes))
-        node = new.nodes[v]
-        what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial"])
-        if what == "drop" and node.trans:
-            node.trans.pop(rng.randrange(len(node.trans)))
-        elif what == "redirect" and node.trans:
-            node.trans[rng.randrange(len(node.trans))] = rng.randrange(len(new.nodes))
-        elif what == "rgrad":
-            node.rgrad = rng.randrange(0, max(n.rgrad for n in new.nodes) + 2)
-        elif what == "mode":
-            node.mode = 1 - node.mode
-        else:
-            node.initial = not node.initial
+        what = mutate(rng, new, v, ["drop", "redirect", "rgrad", "mode", "initial", "state"])
         full = verify(changed, new)
         r = local(patched, new)
         assert r.checks[0].startswith("incremental:")
@@ -344,25 +334,8 @@ def test_random_mutations_of_shared_nodes_agree_with_full_verify(request, fixtur
         new = Strategy(new0.env, new0.sys, list(new0.nodes))
         v = rng.randrange(len(new.nodes))
         n = new.nodes[v]
-        node = new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
-        what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state", "dangling", "gone"])
-        if what == "drop" and node.trans:
-            node.trans.pop(rng.randrange(len(node.trans)))
-        elif what == "redirect" and node.trans:
-            node.trans[rng.randrange(len(node.trans))] = rng.randrange(len(new.nodes))
-        elif what == "rgrad":
-            node.rgrad = rng.randrange(0, max(n.rgrad for n in new.nodes) + 2)
-        elif what == "mode":
-            node.mode = 1 - node.mode
-        elif what == "initial":
-            node.initial = not node.initial
-        elif what == "state":
-            other = new.nodes[rng.randrange(len(new.nodes))]
-            node.state = other.state
-        elif what == "dangling":
-            node.trans.append(len(new.nodes) + rng.randrange(3))
-        else:  # the last node dropped: its predecessors point past the end
-            new.nodes.pop()
+        new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+        what = mutate(rng, new, v)
         full = verify(changed, new)
         r = local(patched, new)
         assert "kept as they were" in r.checks[0], r.checks[0]

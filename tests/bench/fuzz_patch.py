@@ -174,28 +174,15 @@ def change(rng: random.Random, spec, strategy) -> str:
 def mutant(rng: random.Random, strategy: Strategy) -> tuple[Strategy, str]:
     """``strategy`` with one node replaced by a changed copy (the rest
     shared), and what was changed."""
+    from gen import mutate  # (gen needs hypothesis, a test extra: imported only for --mutate)
+
     nodes = list(strategy.nodes)
     v = rng.randrange(len(nodes))
     n = nodes[v]
-    node = nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
-    what = rng.choice(["drop", "redirect", "rgrad", "mode", "initial", "state", "dangling", "gone"])
-    if what == "drop" and node.trans:
-        node.trans.pop(rng.randrange(len(node.trans)))
-    elif what in ("redirect", "drop"):
-        node.trans.append(rng.randrange(len(nodes)))
-    elif what == "rgrad":
-        node.rgrad = rng.choice([0, -1, node.rgrad + 1, rng.randrange(0, max(m.rgrad for m in nodes) + 2)])
-    elif what == "mode":
-        node.mode = rng.randrange(max(m.mode for m in nodes) + 1)
-    elif what == "initial":
-        node.initial = not node.initial
-    elif what == "state":
-        node.state = nodes[rng.randrange(len(nodes))].state
-    elif what == "dangling":
-        node.trans.append(len(nodes) + rng.randrange(3))
-    elif len(nodes) > 1:  # the last node dropped: its predecessors point past the end
-        nodes.pop()
-    return Strategy(strategy.env, strategy.sys, nodes, strategy.extra), f"node {v}: {n} -> {node}"
+    nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+    out = Strategy(strategy.env, strategy.sys, nodes, strategy.extra)
+    what = mutate(rng, out, v)
+    return out, f"{what} of node {v}: {n} -> {nodes[v] if v < len(nodes) else 'dropped'}"
 
 
 def main(argv: list[str] | None = None) -> int:
