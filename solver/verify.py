@@ -1277,26 +1277,8 @@ def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:
                         inside[w] = 1
                         keep.append(w)
                         stack.append(w)
-    # Peel off the nodes with no predecessor left among the kept ones: a
-    # node on a cycle never goes, and on a gridworld the path to the goal
-    # (most of what was searched) goes entirely, at a third of Tarjan's cost.
-    indegree = [0] * len(nodes)
-    for v in keep:
-        for w in succs[v]:
-            if inside[w]:
-                indegree[w] += 1
-    peel = [v for v in keep if not indegree[v]]
-    while peel:
-        v = peel.pop()
-        inside[v] = 0
-        for w in succs[v]:
-            if inside[w]:
-                indegree[w] -= 1
-                if not indegree[w]:
-                    peel.append(w)
-    cyclic = [v for v in keep if inside[v]]
     n_env = len(c.game.env_goals)
-    for comp in strongly_connected(cyclic, succs):
+    for comp in strongly_connected(keep, succs):
         if len(comp) == 1 and comp[0] not in succs[comp[0]]:
             continue
         if all(any(c.sat_env(v)[j] for v in comp) for j in range(n_env)):
