@@ -292,9 +292,10 @@ class _Checker:
         self.init = init
         self.annotation = annotation
         nodes = strategy.nodes
-        # Each pass over the Node objects costs about 0.1 us a node (they
-        # lie all over the heap): read their successor lists and initial
-        # flags once, for the counts here and the checks later.
+        # Each pass over the Node objects costs some 0.05-0.1 us a node on
+        # a large automaton (measured on 256x256 gridworlds): read their
+        # successor lists and initial flags once, for the counts here and
+        # the checks later.
         self.transes: list = list(map(_TRANS, nodes))
         self.initial_flags: list = list(map(_INITIAL, nodes))
         self.res = VerifyResult(
