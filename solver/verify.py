@@ -293,7 +293,7 @@ class _Checker:
         self.annotation = annotation
         nodes = strategy.nodes
         # Each pass over the Node objects costs some 0.05-0.1 us a node on
-        # a large automaton (measured on 256x256 gridworlds): read their
+        # a large automaton (measured on a 128x128 gridworld's): read their
         # successor lists and initial flags once, for the counts here and
         # the checks later.
         self.transes: list = list(map(_TRANS, nodes))
