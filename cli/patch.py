@@ -78,9 +78,10 @@ def patch(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: s
     convention) is recomputed to Definition 1 first, which is said on
     stderr.  STRATEGY is verified in full first, unless gr1patch verify,
     synth --verify or an earlier patch accepted this very file for this
-    game.  The result is verified (--verify) before it is written.  Exit 0
-    with the patched strategy, 1 if no patch exists (the message names the
-    goal mode and why), 2 on bad input.
+    game.  The result is verified (--verify) before it is written; with
+    -t dot, the nodes the patch added or rewired are outlined in red.  Exit
+    0 with the patched strategy, 1 if no patch exists (the message names
+    the goal mode and why), 2 on bad input.
     """
     code = _run(spec_path, strategy_path, edc_path, fmt, output, init, bdd, verbose, max_grow, report_path,
                 no_verify, verify_mode, fallback)
