@@ -1140,8 +1140,8 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
                     shift[v] = rb - ra
                     continue
         rewritten.append(v)
-    if 2 * len(rewritten) > m:
-        return None
+        if 2 * len(rewritten) > m:
+            return None
     # The old successor lists and initial flags: a shared node's are the new ones.
     k = min(m, n_old)
     old_succs = c.transes[:k]
