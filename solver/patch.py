@@ -1227,6 +1227,10 @@ def _merge(local: _LocalGame, index: _Index, locals_, goal_nodes, dropped, repor
         for w in nodes[v].trans:
             preds[w].remove(v)
             lost_pred.add(w)
+        # A replaced node that lost a move or was a goal node to repair,
+        # but that no new node took over: it goes with its edges, and the
+        # nodes made for its new successors may have no other predecessor.
+        lost_pred.update(w for w in new_trans.pop(v, ()) if w not in garbage)
     for v, succ in new_trans.items():
         for w in nodes[v].trans:
             preds[w].remove(v)

@@ -470,6 +470,31 @@ def test_kept_goal_nodes_leading_into_a_lost_state_are_replanned():
     assert not [n for n in result.nodes if n.state == (0, 0, 0, 0)]
 
 
+# The env may stay at e forever (then it misses its goal); x cycles 0 -> 1 -> 2 -> 0.
+RING3 = """\
+ENV: e;
+SYS: x [0,2];
+SYSINIT: x=0;
+ENVTRANS: [](e -> e');
+SYSTRANS: [](x=0 -> (x'=0 | x'=1)) & [](x=1 -> (x'=1 | x'=2)) & [](x=2 -> (x'=0 | x'=2)) & [](!(e' & x'=0));
+ENVGOAL: []<>(!e);
+SYSGOAL: []<>(x=1) & []<>(x=0);
+"""
+
+
+@pytest.mark.parametrize("edc", ["blockenv 0\nblocksys 2\n", "blocksys 2\nblockenv 0\n"])
+def test_several_changes_where_a_replaced_node_also_lost_a_move(edc):
+    """The blockenv removes moves of nodes that the blocksys's local
+    strategy replaces without a new node in their place: they go, with the
+    moves (was an internal error, "list.remove(x): x not in list")."""
+    spec, game = load(RING3)
+    strategy = synthesize(game).strategy
+    changes = parse_edc(edc, spec)
+    result, changed, report = patch(game, strategy, changes, check="full")
+    assert verify(apply_changes(game, changes), result).ok
+    assert result.nodes and all(n.state[1] != 2 and n.state[0] == 1 for n in result.nodes if not n.initial)
+
+
 RANDOM_CHANGE_SPECS = [
     pytest.param(ARBITER2, id="arbiter2"),
     pytest.param(LIFT2, id="lift2"),
@@ -479,43 +504,62 @@ RANDOM_CHANGE_SPECS = [
 ]
 
 
-@pytest.mark.parametrize("text", RANDOM_CHANGE_SPECS)
-def test_random_changes_are_patched_exactly_when_realizable(text):
-    """Random restrict/relax/block changes next to random nodes, N a single
-    state: every realizable change is patched and the result verifies
-    against the changed game; the others are refused with a PatchError.
-    (Fuzzing such specs found the seed, new-goal-node and re-planning cases:
-    most of their states satisfy some goal.)"""
+def _random_change_sets(text: str, commands: int, trials: int, seed: int) -> tuple[int, int]:
+    """(patched, refused) over ``trials`` random .edc files of 1 to
+    ``commands`` restrict/relax/block changes, each next to a random node,
+    N those nodes' states; every realizable change set must be patched and
+    the result verify against the changed game, the others be refused."""
     import random
 
     spec, game = load(text)
     strategy = synthesize(game).strategy
     nodes = strategy.nodes
     ne = len(spec.env_vars)
-    rng = random.Random(7)
+    rng = random.Random(seed)
     fmt = lambda vals: " ".join(map(str, vals))  # noqa: E731
     done = refused = 0
-    for _ in range(120):
-        n = nodes[rng.randrange(len(nodes))]
-        w = nodes[rng.choice(n.trans)]
-        env = [rng.randint(0, 1) for _ in range(ne)]
-        cmd = rng.choice([
-            f"restrict {fmt(n.state)} {fmt(w.state)}",
-            f"restrict {fmt(n.state)} {fmt(w.state[:ne])}",
-            f"relax {fmt(n.state)} {fmt(env)}",
-            f"blocksys {fmt(w.state[ne:])}",
-            f"blockenv {fmt(w.state[:ne])}",
-        ])
-        changes = parse_edc(fmt(n.state) + "\n" + cmd + "\n", spec)
+    for _ in range(trials):
+        states, cmds = [], []
+        for _ in range(rng.randint(1, commands) if commands > 1 else 1):
+            n = nodes[rng.randrange(len(nodes))]
+            w = nodes[rng.choice(n.trans)]
+            env = [rng.randint(0, 1) for _ in range(ne)]
+            states.append(fmt(n.state))
+            cmds.append(rng.choice([
+                f"restrict {fmt(n.state)} {fmt(w.state)}",
+                f"restrict {fmt(n.state)} {fmt(w.state[:ne])}",
+                f"relax {fmt(n.state)} {fmt(env)}",
+                f"blocksys {fmt(w.state[ne:])}",
+                f"blockenv {fmt(w.state[:ne])}",
+            ]))
+        edc = "".join(x + "\n" for x in dict.fromkeys(states)) + "".join(c + "\n" for c in cmds)
+        changes = parse_edc(edc, spec)
         try:
             result, changed, _ = patch(game, strategy, changes, check="full")
         except PatchError:
-            assert not realizable(apply_changes(game, changes)).realizable, cmd
+            assert not realizable(apply_changes(game, changes)).realizable, edc
             refused += 1
             continue
-        assert verify(changed, result).ok, cmd
+        assert verify(changed, result).ok, edc
         done += 1
+    return done, refused
+
+
+@pytest.mark.parametrize("text", RANDOM_CHANGE_SPECS)
+def test_random_changes_are_patched_exactly_when_realizable(text):
+    """One random change next to a random node, N a single state.
+    (Fuzzing such specs found the seed, new-goal-node and re-planning cases:
+    most of their states satisfy some goal.)"""
+    done, refused = _random_change_sets(text, 1, 120, 7)
     assert done > 40 and refused > 0
+
+
+@pytest.mark.parametrize("text", RANDOM_CHANGE_SPECS)
+def test_random_change_sets_are_patched_exactly_when_realizable(text):
+    """One to four changes in one .edc, each at its own node: one change
+    may remove moves of a node that another's local strategy replaces."""
+    done, refused = _random_change_sets(text, 4, 60, 11)
+    assert done > 10 and refused > 0
 
 
 def test_session_chain_of_random_changes_keeps_its_index(monkeypatch):

@@ -7,7 +7,10 @@ Per trial: one of the specs below and its synthesized strategy, a random
 node ``v`` and one of its successors ``w``, one change next to them
 (restrict the sys move v -> w, restrict the env move, relax a random env
 move from v, blocksys w's sys values, blockenv w's env values), and N = the
-states of the nodes within radius 0, 1 or 2 of ``v`` in the automaton.  The
+states of the nodes within radius 0, 1 or 2 of ``v`` in the automaton;
+with ``--commands K``, 1 to K such changes in one ``.edc``, each at its own
+random node, N the union of their neighbourhoods (one patch of several
+changes: a node replaced by one change may lose a move to another).  The
 patch (``check="full"``) must succeed exactly when the changed game is
 realizable, and its result must pass the full ``verify`` against the
 changed game.  Exit 1 if any trial missed a realizable change, returned an
@@ -140,35 +143,41 @@ def _gr1py_strategy(text: str, spec, game):
     return strategy if verify(game, strategy, annotation=False).ok else None
 
 
-def change(rng: random.Random, spec, strategy) -> str:
-    """An .edc text: N around a random node, then one random change there."""
+def change(rng: random.Random, spec, strategy, commands: int = 1) -> str:
+    """An .edc text: N around random nodes, then one random change at each
+    (1 to ``commands`` of them, each next to its own node)."""
     nodes = strategy.nodes
     ne = len(spec.env_vars)
-    v = rng.randrange(len(nodes))
-    n = nodes[v]
-    w = nodes[rng.choice(n.trans)] if n.trans else n
 
     def values(xs) -> str:
         return " ".join(str(x) for x in xs)
 
-    kind = rng.choice(["restrict-sys", "restrict-env", "relax", "blocksys", "blockenv"])
-    if kind == "restrict-sys":
-        cmd = f"restrict {values(n.state)} {values(w.state)}"
-    elif kind == "restrict-env":
-        cmd = f"restrict {values(n.state)} {values(w.state[:ne])}"
-    elif kind == "relax":
-        env = [rng.randint(x.low, x.high) for x in spec.env_vars]
-        cmd = f"relax {values(n.state)} {values(env)}"
-    elif kind == "blocksys":
-        cmd = f"blocksys {values(w.state[ne:])}"
-    else:
-        cmd = f"blockenv {values(w.state[:ne])}"
-    near = frontier = {v}
-    for _ in range(rng.choice([0, 1, 2])):
-        frontier = ({x for u in frontier for x in nodes[u].trans}
-                    | {u for u, m in enumerate(nodes) if frontier.intersection(m.trans)})
-        near = near | frontier
-    return "".join(values(nodes[u].state) + "\n" for u in sorted(near)) + cmd + "\n"
+    near: set[int] = set()
+    cmds = []
+    # (one change draws nothing more: the seeds of one-change runs keep their trials)
+    for _ in range(rng.randint(1, commands) if commands > 1 else 1):
+        v = rng.randrange(len(nodes))
+        n = nodes[v]
+        w = nodes[rng.choice(n.trans)] if n.trans else n
+        kind = rng.choice(["restrict-sys", "restrict-env", "relax", "blocksys", "blockenv"])
+        if kind == "restrict-sys":
+            cmds.append(f"restrict {values(n.state)} {values(w.state)}")
+        elif kind == "restrict-env":
+            cmds.append(f"restrict {values(n.state)} {values(w.state[:ne])}")
+        elif kind == "relax":
+            env = [rng.randint(x.low, x.high) for x in spec.env_vars]
+            cmds.append(f"relax {values(n.state)} {values(env)}")
+        elif kind == "blocksys":
+            cmds.append(f"blocksys {values(w.state[ne:])}")
+        else:
+            cmds.append(f"blockenv {values(w.state[:ne])}")
+        frontier = {v}
+        near |= frontier
+        for _ in range(rng.choice([0, 1, 2])):
+            frontier = ({x for u in frontier for x in nodes[u].trans}
+                        | {u for u, m in enumerate(nodes) if frontier.intersection(m.trans)})
+            near |= frontier
+    return "".join(values(nodes[u].state) + "\n" for u in sorted(near)) + "".join(c + "\n" for c in cmds)
 
 
 def mutant(rng: random.Random, strategy: Strategy) -> tuple[Strategy, str]:
@@ -196,6 +205,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="also K random small specs (seeded by --seed)")
     ap.add_argument("--mutate", type=int, default=0, metavar="K",
                     help="also K mutations per patched strategy, verify_local against verify")
+    ap.add_argument("--commands", type=int, default=1, metavar="K",
+                    help="1 to K changes per .edc, each next to its own random node (default 1)")
     ap.add_argument("--gr1py", action="store_true",
                     help="for the random specs, patch gr1py's strategies (needs gr1py)")
     args = ap.parse_args(argv)
@@ -213,7 +224,7 @@ def main(argv: list[str] | None = None) -> int:
     for k in range(args.trials):
         name = names[k % len(names)]
         spec, game, strategy = pool[name]
-        edc = change(rng, spec, strategy)
+        edc = change(rng, spec, strategy, args.commands)
         where = f"{name}: " + edc.replace("\n", " | ")
         try:
             changes = parse_edc(edc, spec, "<fuzz>")
@@ -254,6 +265,7 @@ def main(argv: list[str] | None = None) -> int:
                            else "key matching" if local.checks[0].startswith("incremental") else "full")
                     counts[f"mutants {'accepted' if full else 'rejected'} by both ({how})"] += 1
     print(f"{args.trials} trials on {len(names)} specs, init {init.name}, seed {args.seed}, "
+          f"1 to {args.commands} change(s) each, "
           f"{time.perf_counter() - t0:.0f} s")
     for what, n in sorted(counts.items()):
         print(f"  {n:6d}  {what}")
