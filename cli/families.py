@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from gr1patch.grammar.errors import InputError
 from gr1patch.specs import families as fam
 from gr1patch.specs import gridworld as gw
 
@@ -117,7 +118,12 @@ def gridworld_block(spec, strategy, seed, radius, output_dir, keep_realizable) -
     world = gw.parse_world(text, name)
     strat = read_strategy_file(strategy, parsed)
     checker = gw.solver_realizable if keep_realizable else None
-    result = gw.block(world, strat, seed, radius, spec_text=text, is_realizable=checker)
+    try:
+        result = gw.block(world, strat, seed, radius, spec_text=text, is_realizable=checker)
+    except InputError as e:  # about the strategy: name its file
+        if e.file != "<strategy>":
+            raise
+        raise InputError(e.message, strategy) from None
     stem = Path(name).stem if spec != "-" else "gridworld"
     out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 import time
+from dataclasses import replace
 
 import click
 
@@ -14,6 +16,7 @@ from gr1patch.solver.annotate import AnnotationError, recompute_annotation
 from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.formats import (
     ANNOTATION_GR1C,
+    ANNOTATION_OURS,
     WRITERS,
     annotation_convention,
     annotation_unknown,
@@ -28,6 +31,7 @@ from gr1patch.solver.verified import record, recorded
 from gr1patch.solver.verify import mark_initial, verify, verify_local
 
 from .common import (
+    EXIT_BAD_INPUT,
     EXIT_NEGATIVE,
     Progress,
     bdd_option,
@@ -81,8 +85,12 @@ def patch(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: s
     game.  The result is verified (--verify) before it is written; with
     -t dot, the nodes the patch added or rewired are outlined in red.  Exit
     0 with the patched strategy, 1 if no patch exists (the message names
-    the goal mode and why), 2 on bad input.
+    the goal mode and why) or on an internal error, 2 on bad input (a
+    STRATEGY that is not a winning strategy for SPEC included).
     """
+    if report_path is not None and output is not None and _same_file(report_path, output):
+        raise click.BadParameter(f"{report_path} is also the output (-o): one would overwrite the other",
+                                 param_hint="--report")
     code = _run(spec_path, strategy_path, edc_path, fmt, output, init, bdd, verbose, max_grow, report_path,
                 no_verify, verify_mode, fallback)
     if code:
@@ -109,7 +117,7 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
     t_input = time.perf_counter()
     strategy, input_check = _definition1_strategy(game, strategy, text, name, spec.file, init, no_verify)
     if strategy is None:
-        return EXIT_NEGATIVE
+        return input_check  # the exit code, after a message
     verified_input = input_check != "skipped"
     log(verbose, f"input strategy: {INPUT_CHECKS[input_check]}; {time.perf_counter() - t_input:.4f} s")
 
@@ -162,6 +170,16 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         what = outcome.checks[0].removeprefix("incremental: ") if check_mode == "incremental" else "all nodes"
         log(verbose, f"verify ({check_mode}): {what}; {t_verify:.4f} s")
         if not outcome.ok:
+            if not verified_input:
+                # The patch of a valid strategy verifies: first rule out the
+                # input that --no-verify took unchecked.
+                given = verify(game, strategy, init=init)
+                if not given.ok:
+                    click.echo(f"{name}: error: the strategy is not a valid annotated strategy for "
+                               f"{spec.file} (not checked before patching: --no-verify), so neither is "
+                               "its patch:", err=True)
+                    click.echo(given.report(strategy), err=True)
+                    return EXIT_BAD_INPUT
             click.echo("gr1patch: internal error: the patched strategy does not verify:", err=True)
             click.echo(outcome.report(result), err=True)
             return EXIT_NEGATIVE
@@ -216,7 +234,9 @@ def _definition1_strategy(game, strategy, text: str, name: str, spec_file: str, 
     ours when it verifies with its annotation and recomputed when only the
     annotation fails; our own JSON must verify as it is.  A file recorded as
     verified for this game (``solver.verified``) is not checked again.
-    (None, None) after a message when the strategy is not winning.
+    (None, exit code) after a message: ``EXIT_BAD_INPUT`` when the strategy
+    is not a valid (winning) strategy for the game, ``EXIT_NEGATIVE`` on an
+    internal error.
     """
     convention = annotation_convention(strategy)
     unknown = annotation_unknown(strategy)
@@ -225,27 +245,27 @@ def _definition1_strategy(game, strategy, text: str, name: str, spec_file: str, 
         if no_verify:
             return strategy, "skipped"
         if recorded(game, init, text):
-            return strategy, "recorded"
+            return _ours(strategy), "recorded"
         with Progress() as progress:
             full = verify(game, strategy, init=init, progress=progress)
         if full.ok:
-            return strategy, "full"
+            return _ours(strategy), "full"
         if convention is not None:  # our own JSON claims Definition 1: a broken one is refused
             click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec_file}:",
                        err=True)
             click.echo(full.report(strategy), err=True)
-            return None, None
+            return None, EXIT_BAD_INPUT
     with Progress() as progress:
         plain = verify(game, strategy, init=init, annotation=False, progress=progress)
     if not plain.ok:
         click.echo(f"{name}: error: the strategy is not a valid annotated strategy for {spec_file}:", err=True)
         click.echo((full or plain).report(strategy), err=True)
-        return None, None
+        return None, EXIT_BAD_INPUT
     try:
         recomputed = recompute_annotation(game, strategy)
     except AnnotationError as e:
         click.echo(f"{name}: error: cannot recompute a Definition 1 reach annotation: {e}", err=True)
-        return None, None
+        return None, EXIT_BAD_INPUT
     why = ("it carries no reach annotation (rgrad -1, unknown)" if unknown
            else "it uses gr1c's annotation convention" if convention == ANNOTATION_GR1C
            else "its annotation is not a Definition 1 reach annotation")
@@ -255,5 +275,21 @@ def _definition1_strategy(game, strategy, text: str, name: str, spec_file: str, 
     if not check.ok:  # a bug in recompute_annotation, never the user's
         click.echo("gr1patch: internal error: the recomputed annotation does not verify:", err=True)
         click.echo(check.report(recomputed), err=True)
-        return None, None
+        return None, EXIT_NEGATIVE
     return recomputed, "recomputed"
+
+
+def _ours(strategy):
+    """``strategy``, said to carry a Definition 1 annotation (it verified
+    with it), so that the patched file says so even when the input (an aut
+    file) could not."""
+    if annotation_convention(strategy) == ANNOTATION_OURS:
+        return strategy
+    return replace(strategy, extra={**strategy.extra, "annotation": ANNOTATION_OURS})
+
+
+def _same_file(a: str, b: str) -> bool:
+    """Whether two output paths name one file (``-`` is standard output)."""
+    if a == "-" or b == "-":
+        return a == b
+    return os.path.realpath(a) == os.path.realpath(b)

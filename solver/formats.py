@@ -8,7 +8,7 @@ contract.
 JSON ``extra``: gr1c writes ``"extra"`` as a string, and so do we, so that
 tools reading gr1c's files keep working.  Ours holds a compact JSON object
 text (sorted keys), ``Strategy.extra`` merged over the default
-``{"annotation": "gr1patch"}``.  ``annotation`` names the reach-annotation
+``{"annotation": "unknown"}``.  ``annotation`` names the reach-annotation
 convention of ``mode``/``rgrad``:
 
 - ``"gr1patch"`` (ours): Definition 1 of the patching paper, tested at the
@@ -21,10 +21,14 @@ convention of ``mode``/``rgrad``:
   ``extra`` is not one of ours (so gr1c's), keeping the producer under
   ``"producer"`` and a non-empty foreign ``extra`` text under ``"text"``.
 
-Any ``annotation`` value other than ``"gr1c"`` means ours (synthesis stores
-a sentence describing Definition 1 there); ``annotation_convention`` tells
-them apart.  ``aut`` files carry no metadata: reading one gives
-``extra == {}``.
+- ``"unknown"``: nobody said, as for a strategy read from an ``aut`` file
+  (which carries no metadata: reading one gives ``extra == {}``) or built
+  without ``extra``.  ``gr1patch patch`` then uses the annotation if it
+  verifies and recomputes it otherwise, as for an ``aut`` file; a JSON file
+  converted from one must not claim more than the ``aut`` did.
+
+Any other ``annotation`` value means ours (synthesis stores a sentence
+describing Definition 1 there); ``annotation_convention`` tells them apart.
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ from gr1patch.solver.automaton import Node, Strategy, VarDecl
 __all__ = [
     "ANNOTATION_OURS",
     "ANNOTATION_GR1C",
+    "ANNOTATION_UNKNOWN",
     "WRITERS",
     "write_json",
     "write_aut",
@@ -60,6 +65,7 @@ __all__ = [
 
 ANNOTATION_OURS = "gr1patch"
 ANNOTATION_GR1C = "gr1c"
+ANNOTATION_UNKNOWN = "unknown"
 # ``extra["game"]`` of a reachability game's strategy (``gr1patch rg``).
 GAME_REACHABILITY = "reachability"
 
@@ -143,10 +149,10 @@ def annotation_convention(strategy: Strategy) -> str | None:
 
     ``"gr1c"`` for gr1c's files, ``"gr1patch"`` for ours (any other
     ``annotation`` value: synthesis may store a longer description there),
-    ``None`` when unknown (aut files carry no metadata).
+    ``None`` when unknown (aut files carry no metadata; ``"unknown"``).
     """
     value = strategy.extra.get("annotation")
-    if value is None:
+    if value is None or value == ANNOTATION_UNKNOWN:
         return None
     return ANNOTATION_GR1C if value == ANNOTATION_GR1C else ANNOTATION_OURS
 
@@ -166,7 +172,7 @@ def _domain_json(domain) -> str:
 
 
 def _extra_text(strategy: Strategy) -> str:
-    meta = {"annotation": ANNOTATION_OURS}
+    meta = {"annotation": ANNOTATION_UNKNOWN}
     meta.update(strategy.extra)
     return json.dumps(meta, sort_keys=True, separators=(",", ":"), default=str)
 
@@ -522,6 +528,8 @@ def _checked_nodes(ids: list[str], nodes_obj: dict, variables: list[VarDecl], in
         base = f"nodes.{json.dumps(nid)}"
         if not isinstance(raw, dict):
             err(f"{base}: expected a node object, found {_show(raw)}", nid)
+        if _duplicates(raw):
+            err(f'{base}: duplicate key "{_duplicates(raw)[0]}"', nid)
         # gr1py (gr1c's Python sibling) writes no "rgrad": unknown, as aut's -1.
         for key in ("state", "mode", "initial", "trans"):
             if key not in raw:
@@ -572,6 +580,8 @@ def _fast_nodes(ids: list[str], nodes_obj: dict, variables: list[VarDecl],
     try:
         for nid in ids:
             raw = nodes_obj[nid]
+            if type(raw) is _Obj:  # a key twice: the checked reader names it
+                return None
             state, mode, initial, trans = raw["state"], raw["mode"], raw["initial"], raw["trans"]
             rgrad = raw.get("rgrad", -1)
             if (type(state) is not list or len(state) != n or type(mode) is not int or mode < -1

@@ -85,7 +85,7 @@ import heapq
 import time
 from collections import deque
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any, Callable, Iterable
 
 from gr1patch.compiler import Game
 from gr1patch.grammar.ast import EdgeChanges, InitMode
@@ -256,6 +256,17 @@ class _Lost:
     message: str
     entries: list[int] = field(default_factory=list)
     goal_node: int | None = None
+
+
+def _outside(c: StateCoder, region: Any, nodes: list[Node], U: dict[int, list[int]],
+             goal_nodes: Iterable[int]) -> _Lost:
+    """Which affected node lies outside N, named with its goal mode."""
+    candidates = [(m, v) for m, vs in sorted(U.items()) for v in vs] + [(nodes[v].mode, v) for v in goal_nodes]
+    for mode, v in candidates:
+        if (c.cube(nodes[v].state) & region) == c.false:
+            return _Lost(f"goal mode {mode}: affected node {v} (state {' '.join(map(str, nodes[v].state))}) "
+                         "lies outside N")
+    return _Lost("an affected node lies outside N")
 
 
 class _LocalGame:
@@ -624,7 +635,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
                 locals_ = failure
                 break
         else:
-            failure = _Lost("an affected node lies outside N")
+            failure = _outside(c, region, nodes, U, goal_nodes)
         bigger = None if max_grow is not None and steps >= max_grow else _grow(changed, local, index, affected_states)
         if bigger is None or bigger == region:
             # Last resorts on this N, before failing (module docstring):

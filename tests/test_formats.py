@@ -16,6 +16,7 @@ from gr1patch.solver.automaton import Node, Strategy
 from gr1patch.solver.formats import (
     ANNOTATION_GR1C,
     ANNOTATION_OURS,
+    ANNOTATION_UNKNOWN,
     WRITERS,
     annotation_convention,
     annotation_unknown,
@@ -72,7 +73,8 @@ def test_json_parses_and_round_trips():
     assert data["gr1c"].startswith("gr1patch")
     assert data["date"] == DATE
     assert isinstance(data["extra"], str)
-    assert json.loads(data["extra"])["annotation"] == ANNOTATION_OURS
+    # Built without metadata: nobody said which annotation it carries.
+    assert json.loads(data["extra"])["annotation"] == ANNOTATION_UNKNOWN
     assert data["ENV"] == [{"x": "boolean"}, {"X_0_c": [0, 17]}]
     assert data["SYS"] == [{"y": "boolean"}, {"Y_c": [0, 4]}]
     assert list(data["nodes"]) == ["0", "1", "2", "3"]
@@ -82,7 +84,7 @@ def test_json_parses_and_round_trips():
     back = read_strategy(text, "s.json")
     same_nodes(s, back)
     assert back.source_ids is None
-    assert back.extra["annotation"] == ANNOTATION_OURS
+    assert back.extra["annotation"] == ANNOTATION_UNKNOWN and annotation_convention(back) is None
     # Writing what was read gives the same text again.
     assert write_json(back, date=DATE) == text
 
@@ -101,12 +103,18 @@ def test_json_extra_metadata_round_trips():
     s = small()
     s.extra = {"spec": "a.spc", "init": "ALL_INIT"}
     back = read_strategy(write_json(s, date=DATE), "s.json")
-    assert back.extra == {"annotation": ANNOTATION_OURS, "spec": "a.spc", "init": "ALL_INIT"}
-    assert annotation_convention(back) == ANNOTATION_OURS
+    assert back.extra == {"annotation": ANNOTATION_UNKNOWN, "spec": "a.spc", "init": "ALL_INIT"}
+    assert annotation_convention(back) is None
+    s.extra = {"annotation": ANNOTATION_OURS, "spec": "a.spc"}
+    back = read_strategy(write_json(s, date=DATE), "s.json")
+    assert back.extra == s.extra and annotation_convention(back) == ANNOTATION_OURS
     s.extra = {"annotation": "a long description of Definition 1"}
     back = read_strategy(write_json(s, date=DATE), "s.json")
     assert back.extra == s.extra and annotation_convention(back) == ANNOTATION_OURS
-    assert annotation_convention(read_strategy(write_aut(s), "s.aut", VARS)) is None
+    from_aut = read_strategy(write_aut(s), "s.aut", VARS)
+    assert annotation_convention(from_aut) is None
+    # aut carries no metadata, so its JSON must not claim more than it did.
+    assert annotation_convention(read_strategy(write_json(from_aut, date=DATE), "s.json")) is None
 
 
 def test_empty_strategy_round_trips():
@@ -351,6 +359,13 @@ def test_json_duplicate_node_id():
     text = good_json().replace('\n"2": {', '\n"1": {')
     e = raises(text, 'nodes: duplicate node id "1"')
     assert e.line == 8  # the second "1", where node "2" was
+
+
+def test_json_duplicate_key_in_a_node():
+    text = good_json().replace('\n"2": {"state": ', '\n"2": {"state": [1, 1, 1, 1], "state": ', 1)
+    assert '"state": [1, 1, 1, 1], "state"' in text
+    e = raises(text, 'nodes."2": duplicate key "state"')
+    assert e.line == 8
 
 
 def test_json_bad_version_and_shape():

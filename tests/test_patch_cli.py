@@ -245,9 +245,21 @@ def test_strategy_that_does_not_verify(nominal, tmp_path):
     bad = write(tmp_path, "bad.json", write_json(s))
     out = tmp_path / "p.json"
     r = run(["patch", SPEC, "-a", bad, "-e", EDC, "-o", out])
-    assert r.exit_code == 1, r.output
+    assert r.exit_code == 2, r.output  # bad input, not "no patch exists"
     assert "not a valid annotated strategy" in r.output
     assert not out.exists()
+    # Taken unchecked, it gets a patch that does not verify: the input is blamed, not gr1patch.
+    r = run(["patch", SPEC, "-a", bad, "-e", EDC, "-o", out, "--no-verify"])
+    assert r.exit_code == 2, r.output
+    assert "not checked before patching: --no-verify" in r.output and "internal error" not in r.output
+    assert not out.exists()
+
+
+def test_report_and_output_must_differ(nominal, tmp_path):
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--report", tmp_path / "." / "p.json"])
+    assert r.exit_code == 2, r.output
+    assert "also the output" in r.output and not out.exists()
 
 
 def test_gr1c_annotation_convention_is_recomputed(nominal, tmp_path):
@@ -293,6 +305,10 @@ def test_max_grow_zero_on_a_trial_that_needs_growth(nominal, tmp_path):
     r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--max-grow", "0"])
     assert r.exit_code == 1, r.output
     assert "goal mode" in r.output and "--max-grow 0" in r.output
+    r = run(["patch", SPEC, "-a", nominal, "-e", write(tmp_path, "far.edc", "0 0 0 0\nblocksys 2 2\n"),
+             "-o", out, "--max-grow", "0"])
+    assert r.exit_code == 1, r.output
+    assert re.search(r"goal mode \d+: affected node \d+ \(state [\d ]+\) lies outside N", r.output), r.output
     assert not out.exists()
     r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--max-grow", "1"])
     assert r.exit_code == 0, r.output
@@ -330,12 +346,35 @@ def test_foreign_aut_strategy_is_patched(tmp_path, aut, note):
     assert not [n for n in result.nodes for w in n.trans if (n.state, result.nodes[w].state) == ((2,), (3,))]
 
 
+def test_aut_strategy_converted_to_json_is_patched_as_the_aut_is(tmp_path):
+    """aut carries no annotation metadata, so neither does its JSON: both
+    get their annotation recomputed (the JSON used to claim ours, and was
+    refused)."""
+    e = write(tmp_path, "c.edc", COUNTER_EDC)
+    js = tmp_path / "c.json"
+    r = run(["convert", STRATEGIES / "counter_gr1c.aut", "--spec", STRATEGIES / "counter.spc", "-o", js])
+    assert r.exit_code == 0, r.output
+    out = tmp_path / "p.json"
+    r = run(["patch", STRATEGIES / "counter.spc", "-a", js, "-e", e, "-o", out])
+    assert r.exit_code == 0, r.output
+    assert "recomputed the goal modes and reach annotation" in r.output
+    assert json.loads(json.loads(out.read_text())["extra"])["annotation"] == "gr1patch"
+    # An aut input that verifies as it is: its patch says it carries ours.
+    again = tmp_path / "q.json"
+    aut = tmp_path / "s.aut"
+    assert run(["synth", STRATEGIES / "counter.spc", "-t", "aut", "-o", aut]).exit_code == 0
+    r = run(["patch", STRATEGIES / "counter.spc", "-a", aut, "-e", e, "-o", again])
+    assert r.exit_code == 0, r.output
+    assert "recomputed" not in r.output
+    assert json.loads(json.loads(again.read_text())["extra"])["annotation"] == "gr1patch"
+
+
 def test_gr1c_aut_strategy_that_is_not_winning(tmp_path):
     e = write(tmp_path, "c.edc", COUNTER_EDC)
     out = tmp_path / "p.json"
     r = run(["patch", STRATEGIES / "counter.spc", "-a", STRATEGIES / "counter_gr1c_stuck.aut", "-e", e,
              "-o", out])
-    assert r.exit_code == 1, r.output
+    assert r.exit_code == 2, r.output
     assert "not a valid annotated strategy" in r.output and "objective" in r.output
     assert not out.exists()
 

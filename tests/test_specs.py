@@ -433,6 +433,21 @@ def test_cli_block(tmp_path):
     assert r.exit_code == 2
 
 
+def test_cli_block_names_the_strategy_file(tmp_path):
+    """A strategy with no cell to block: the message names its file."""
+    from gr1patch.solver.formats import write_json
+
+    w = gw.gridworld(4, 20, 0.3, 7, is_realizable=ANY)
+    spc = tmp_path / "gw.spc"
+    spc.write_text(gw.world_spec(w))
+    stuck = fake_strategy(w, [w.init])
+    (tmp_path / "stuck.json").write_text(write_json(stuck))
+    r = CliRunner().invoke(cli, ["gridworld", "block", str(spc), str(tmp_path / "stuck.json"), "-o",
+                                 str(tmp_path / "out")])
+    assert r.exit_code == 2, r.output
+    assert f"{tmp_path / 'stuck.json'}: error: the strategy visits no cell that can be blocked" in r.output
+
+
 def test_cli_family(tmp_path):
     runner = CliRunner()
     r = runner.invoke(cli, ["family", "arbiter", "3", "-o", str(tmp_path / "a.spc")])

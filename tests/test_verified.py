@@ -133,7 +133,7 @@ def test_a_changed_file_is_checked_again_and_refused(store, tmp_path):
     broken.write_text(json.dumps(data))
     out = tmp_path / "out.json"
     r = run("patch", SPEC, "-a", broken, "-e", EDC, "-o", out)
-    assert r.exit_code == 1 and "not a valid annotated strategy" in r.output
+    assert r.exit_code == 2 and "not a valid annotated strategy" in r.output
     assert not out.exists()
 
 
