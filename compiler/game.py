@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field, replace
 from functools import reduce
+from itertools import chain
 from typing import Any, Callable, Iterable, Iterator
 
 from gr1patch.grammar.ast import (
@@ -368,6 +369,30 @@ def conjoin(bdd: Any, parts: Iterable[Any]) -> Any:
 AUTO_REORDER_GAIN = 4.0
 
 
+# ``reorder=None``: a transition relation that passes this many nodes while
+# its conjuncts are conjoined in the declared order turns dynamic
+# reordering on for the rest of the compile (and the order it finds is
+# kept).  Pairs like ``[](r_i' -> g_i')``, ENV declared before SYS, double
+# the conjunction with each pair in the declared order: 30 such pairs did
+# not compile in 100 s and 3 GB, and take 0.4 s this way.  No corpus spec
+# or family instance comes near it (arbiter(9)'s ENVTRANS: 49,197 nodes).
+AUTO_REORDER_LIMIT = 100_000
+
+
+def _conjoin_watched(bdd: Any, parts: Iterable[Any], limit: int | None) -> tuple[Any, bool]:
+    """(conjunction of ``parts``, whether it turned dynamic reordering on):
+    with ``limit``, reordering goes on (and the BDDs are sifted once) as soon
+    as the running conjunction has more than ``limit`` nodes."""
+    u, dynamic = bdd.true, False
+    for part in parts:
+        u &= part
+        if limit is not None and not dynamic and u.dag_size > limit:
+            set_reordering(bdd, True)
+            bdd.reorder()
+            dynamic = True
+    return u, dynamic
+
+
 def _sift_if_much_smaller(bdd: Any, env_trans: Any, sys_trans: Any) -> bool:
     """One sifting pass; back to the declared order unless it paid off."""
     before = env_trans.dag_size + sys_trans.dag_size
@@ -392,8 +417,12 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
       ``AUTO_REORDER_GAIN`` times (arbiter(9): 52,890 nodes in the declared
       order, 293 sifted, fixpoint 200 s -> 0.03 s); otherwise go back to
       the declared order, which made the gridworld fixpoints 4 times faster
-      than CUDD's dynamic reordering did (1024x1024 corpus gridworld).  On
-      autoref: off (10-15x slower with it on).
+      than CUDD's dynamic reordering did (1024x1024 corpus gridworld).  But
+      if ENVTRANS or SYSTRANS passes ``AUTO_REORDER_LIMIT`` nodes while
+      its conjuncts are conjoined, dynamic reordering goes on from there
+      and its order is kept (the declared order can be exponentially
+      worse: 30 pairs ``[](e_i' -> s_i')``, ENV before SYS).  On autoref:
+      off (10-15x slower with it on).
     - ``True``: dynamic reordering while compiling (the earlier default).
     - ``False``: the declared order, never reordered.
 
@@ -426,14 +455,15 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
 
     env_parts = [lower(e) for e in spec.env_trans]
     sys_parts = [lower(e) for e in spec.sys_trans]
-    env_trans = conjoin(bdd, env_parts) & care_x & care_xp
-    sys_trans = conjoin(bdd, sys_parts) & care_y & care_yp
+    limit = AUTO_REORDER_LIMIT if auto else None
+    env_trans, env_grew = _conjoin_watched(bdd, chain(env_parts, (care_x, care_xp)), limit)
+    sys_trans, sys_grew = _conjoin_watched(bdd, chain(sys_parts, (care_y, care_yp)), None if env_grew else limit)
     env_goals = [lower(e) & care_x & care_y for e in spec.env_goals]
     sys_goals = [lower(e) & care_x & care_y for e in spec.sys_goals]
     if not sys_goals and not spec.reach:
         sys_goals = [care_x & care_y]
     set_reordering(bdd, False)
-    if auto:
+    if auto and not (env_grew or sys_grew):
         _sift_if_much_smaller(bdd, env_trans, sys_trans)
 
     game = Game(

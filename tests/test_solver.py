@@ -282,6 +282,27 @@ def test_cli_reorder_choices_give_verified_strategies(tmp_path, choice, monkeypa
     assert run(["verify", str(spec), str(out), "--reorder", choice]).exit_code == 0
 
 
+def test_auto_reorder_steps_in_when_the_declared_order_blows_up(monkeypatch):
+    """ENV before SYS and a pair [](e_i' -> s_i') per variable: in the
+    declared order the conjunction doubles with each pair (2**20 nodes
+    here); auto turns dynamic reordering on once it is large, and keeps
+    the order it finds.  A gridworld keeps the declared order."""
+    monkeypatch.delenv("GR1PATCH_REORDER", raising=False)
+    n = 20
+    text = (f"ENV: {' '.join(f'e{i}' for i in range(n))};\n"
+            f"SYS: {' '.join(f's{i}' for i in range(n))};\n"
+            f"SYSTRANS: {' & '.join(f'[](e{i}' + chr(39) + f' -> s{i}' + chr(39) + ')' for i in range(n))};\n"
+            "SYSGOAL: []<>s0;\n")
+    game = compile_spec(parse_spec(text, "pairs.spc"))
+    assert game.sys_trans.dag_size < 10 * n
+    assert realizable(game).realizable
+    declared = [b for v in game.env_vars + game.sys_vars for b in v.bits]
+    assert sorted(declared, key=game.bdd.level_of_var) != declared
+    grid = compile_spec(parse_spec_file(Path(__file__).resolve().parents[1] / "specs" / "examples" / "gridworld.spc"))
+    declared = [b for v in grid.env_vars + grid.sys_vars for b in v.bits]
+    assert sorted(declared, key=grid.bdd.level_of_var) == declared
+
+
 def test_cli_bad_reorder_environment_is_exit_2(tmp_path, monkeypatch):
     spec = tmp_path / "c.spc"
     spec.write_text(COUNTER)
