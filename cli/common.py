@@ -13,7 +13,7 @@ from typing import Callable
 import click
 
 from gr1patch.grammar.ast import InitMode
-from gr1patch.grammar.errors import InputError
+from gr1patch.grammar.errors import InputError, decode_text
 from gr1patch.solver.automaton import changed_nodes
 from gr1patch.solver.formats import write_dot
 
@@ -46,11 +46,8 @@ def guarded(fn: Callable) -> Callable:
 def read_input(path: str) -> tuple[str, str]:
     """(text, display name) of a file argument; ``-`` is standard input."""
     if path == "-":
-        return sys.stdin.read().removeprefix("\ufeff"), "<stdin>"
-    try:
-        return Path(path).read_text(encoding="utf-8-sig"), path
-    except UnicodeDecodeError:
-        raise InputError("file is not UTF-8 text", path)
+        return decode_text(sys.stdin.buffer.read(), "<stdin>"), "<stdin>"
+    return decode_text(Path(path).read_bytes(), path), path
 
 
 def write_output(text: str, path: str | None) -> None:

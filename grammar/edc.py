@@ -19,7 +19,7 @@ from lark import Lark, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from .ast import EDGE_COMMANDS, EdgeChange, EdgeChanges, Pos, Spec, Variable
-from .errors import EdcError
+from .errors import EdcError, decode_text
 
 
 @lru_cache(maxsize=None)
@@ -252,10 +252,7 @@ def _fast_parse(text: str, spec: Spec, file: str) -> EdgeChanges | None:
 
 def parse_edc_file(path: str | Path, spec: Spec) -> EdgeChanges:
     """Read ``path`` (UTF-8) and parse it as edge changes for ``spec``."""
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise EdcError("file is not UTF-8 text", str(path)) from None
+    text = decode_text(Path(path).read_bytes(), str(path), EdcError)
     return parse_edc(text, spec, str(path))
 
 

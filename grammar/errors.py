@@ -119,3 +119,21 @@ class EdcError(InputError):
 
 def warning(message: str, file: str, line: int = 0, column: int = 0, text: str | None = None) -> Diagnostic:
     return Diagnostic("warning", message, file, line, column, source_line(text, line))
+
+
+def decode_text(data: bytes, file: str, error: type = None) -> str:
+    """The UTF-8 text of a file's bytes, a leading byte-order mark dropped;
+    ``error`` (``InputError`` by default) at the first byte that is not
+    UTF-8, with its line and column, so that a file and the same bytes on
+    standard input get the same answer."""
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        body, at = e.object, e.start  # (after the BOM, if any)
+        line_start = body.rfind(b"\n", 0, at) + 1
+        line = body.count(b"\n", 0, at) + 1
+        column = len(body[line_start:at].decode("utf-8", "replace")) + 1
+        raise (error or InputError)(
+            f"byte 0x{body[at]:02x} is not UTF-8: the input must be UTF-8 text",
+            file, line, column, body.decode("utf-8", "replace"),
+        ) from None

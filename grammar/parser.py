@@ -27,7 +27,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedTok
 
 from .ast import Binary, Cmp, Const, Expr, InitMode, Nary, Not, Pos, Spec, Var, Variable
 from .checks import Section, build_spec
-from .errors import SpecError
+from .errors import SpecError, decode_text
 
 HEADERS = {
     "ENV_KW": "ENV",
@@ -179,11 +179,7 @@ def parse_spec(
 
 def parse_spec_file(path: str | Path, init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT) -> Spec:
     """Read ``path`` (UTF-8) and parse it as a specification."""
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise SpecError("file is not UTF-8 text", str(path)) from None
+    text = decode_text(Path(path).read_bytes(), str(path), SpecError)
     return parse_spec(text, str(path), init)
 
 
@@ -304,7 +300,9 @@ def _syntax_error(e: UnexpectedInput, text: str, file: str, lark: Lark) -> SpecE
                 " (as in gr1c, a variable is compared only with a number, "
                 f"not with another variable such as '{tok}')"
             )
-        if tok.type == "INT" and expected & _FORMULA_START:
+        if last is not None and (last.type, tok.type) in (("EQ", "GT"), ("LE", "GT")):
+            message += " (implication is written '->' and equivalence '<->')"
+        if tok.type == "INT" and expected & _FORMULA_START and section not in _DECL_SECTIONS:
             message += (
                 " (as in gr1c, a comparison names the variable first: "
                 f"'x = {tok}', not '{tok} = x'; the constants are True and False)"

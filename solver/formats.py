@@ -41,7 +41,7 @@ from pathlib import Path
 from typing import Callable, NoReturn, Union
 
 from gr1patch.grammar.ast import Spec
-from gr1patch.grammar.errors import InputError
+from gr1patch.grammar.errors import InputError, decode_text
 from gr1patch.solver.automaton import Node, Strategy, VarDecl
 
 __all__ = [
@@ -379,10 +379,7 @@ def not_a_strategy(text: str, file: str) -> None:
 
 def read_strategy_file(path: str | Path, spec: SpecLike = None) -> Strategy:
     """``read_strategy`` on the contents of ``path`` (UTF-8)."""
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError("file is not UTF-8 text", str(path))
+    text = decode_text(Path(path).read_bytes(), str(path))
     return read_strategy(text, str(path), spec)
 
 

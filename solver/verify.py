@@ -26,7 +26,10 @@
    goal or rgrad strictly decreases), ``annotation-advance`` (rule 3: out of
    rgrad == 0, ``L(v)`` satisfies every goal strictly between the mode and
    the successor's mode, cyclically; the same mode again means "every other
-   goal").  With Theorem 3 this certifies a winning strategy.
+   goal").  Theorem 3 would make this a certificate of a winning
+   strategy, but rule 2a admits a cycle inside one mode that meets every
+   env goal along edges each violating some goal in common (case 1 of the
+   paper's proof overlooks it), hence check 5.
 5. ``objective``, independently of the annotation: for each sys goal i, the
    part of the automaton reachable from the initial nodes, minus the nodes
    satisfying goal i, has no strongly connected component with a cycle that

@@ -114,6 +114,23 @@ def test_byte_order_mark_is_ignored(tmp_path):
     assert r.exit_code == 2 and "bom.spc:3:" in r.stderr
 
 
+def test_bytes_that_are_not_utf8_are_bad_input_from_a_file_and_from_stdin(tmp_path):
+    """The same answer both ways, at the line and column of the first bad
+    byte (stdin used to be decoded leniently and a comment's bytes passed)."""
+    data = b"ENV: x;\nSYS: y; # caf\xe9\nSYSGOAL: []<> y;\n"
+    spec = tmp_path / "latin1.spc"
+    spec.write_bytes(data)
+    for args, kw, name in ((["check", str(spec)], {}, str(spec)), (["check", "-"], {"input": data}, "<stdin>")):
+        r = CliRunner().invoke(cli, args, **kw)
+        assert r.exit_code == 2, r.output
+        assert f"{name}:2:14: error: byte 0xe9 is not UTF-8" in r.stderr
+    edc = tmp_path / "latin1.edc"
+    edc.write_bytes(b"0 1\n# \xff\n")
+    spec.write_text("ENV: x;\nSYS: y;\n")
+    r = CliRunner().invoke(cli, ["check", str(spec), "--edc", str(edc)])
+    assert r.exit_code == 2 and f"{edc}:2:3: error: byte 0xff is not UTF-8" in r.stderr
+
+
 def test_missing_file_is_bad_input(tmp_path):
     r = run(["check", str(tmp_path / "none.spc")])
     assert r.exit_code == 2

@@ -246,7 +246,13 @@ def test_always_in_init_is_explained():
     ("SYS: x [0,3];\nSYSGOAL: []<>(3 = x);", (2, 15),
      "expected a formula, found '3' (as in gr1c, a comparison names the variable first: 'x = 3', not "
      "'3 = x'; the constants are True and False)"),
-], ids=["variable-with-variable", "number-first"])
+    ("SYS: a b;\nSYSGOAL: []<>a => b;", (2, 17),
+     "expected a number, found '>' (implication is written '->' and equivalence '<->')"),
+    ("SYS: a b;\nSYSGOAL: []<>(a <=> b);", (2, 19),
+     "expected a number, found '>' (implication is written '->' and equivalence '<->')"),
+    # (no comparison hint where no formula can be)
+    ("SYS: 3y;", (1, 6), "expected a variable name or ';' to end the SYS section, found '3'"),
+], ids=["variable-with-variable", "number-first", "=>", "<=>", "number-in-declarations"])
 def test_comparisons_gr1c_cannot_read_are_explained(text, where, message):
     with pytest.raises(SpecError) as info:
         parse_spec(text)
