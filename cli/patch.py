@@ -83,7 +83,9 @@ def patch(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: s
     stderr.  STRATEGY is verified in full first, unless gr1patch verify,
     synth --verify or an earlier patch accepted this very file for this
     game.  The result is verified (--verify) before it is written; with
-    -t dot, the nodes the patch added or rewired are outlined in red.  Exit
+    -t dot, the nodes the patch added or rewired are outlined in red.  SPEC
+    is a GR(1) game ('[]<>' goals): strategies of reachability games
+    (gr1patch rg) are not patched.  Exit
     0 with the patched strategy, 1 if no patch exists (the message names
     the goal mode and why) or on an internal error, 2 on bad input (a
     STRATEGY that is not a winning strategy for SPEC included).
