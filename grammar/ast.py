@@ -35,10 +35,13 @@ def _pos() -> Pos:
 
 @dataclass(frozen=True)
 class Const:
-    """``True`` or ``False``."""
+    """``True`` or ``False``.  ``spelling`` is ``"TRUE"``/``"FALSE"`` when
+    written so (other tools' spelling): gr1c reads those as names, so a
+    spec that declares such a variable means the variable (``grammar.checks``)."""
 
     value: bool
     pos: Pos = _pos()
+    spelling: str = field(default="", compare=False, repr=False)
 
 
 @dataclass(frozen=True)

@@ -31,9 +31,9 @@ number outside the variable's domain (legal; it just evaluates accordingly).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
-from .ast import Cmp, Expr, InitMode, Nary, Pos, Spec, Var, Variable, walk
+from .ast import Cmp, Const, Expr, InitMode, Nary, Not, Pos, Spec, Var, Variable, fold, walk
 from .errors import Diagnostic, SpecError, warning
 
 
@@ -204,6 +204,29 @@ def _check_mix(node: Nary, text: str | None, warnings: list[Diagnostic]) -> bool
     return False
 
 
+def _caps_as_variables(sections: list[Section], names: set[str]) -> None:
+    """In place: ``TRUE``/``FALSE`` written as constants name the declared
+    variables ``names`` instead, as in gr1c (which has no such constants)."""
+
+    def leaf(x: Expr) -> Expr:
+        if isinstance(x, Const) and x.spelling in names:
+            return Var(x.spelling, False, x.pos)
+        return x
+
+    def node(x: Expr, args: list[Expr]) -> Expr:
+        if isinstance(x, Not):
+            return replace(x, arg=args[0])
+        if isinstance(x, Nary):
+            return replace(x, args=tuple(args))
+        return replace(x, left=args[0], right=args[1])
+
+    for sec in sections:
+        if sec.kind in ("ENVINIT", "SYSINIT", "ENVTRANS", "SYSTRANS"):
+            sec.items = [(pos, fold(f, leaf, node)) for pos, f in sec.items]
+        elif sec.kind in ("ENVGOAL", "SYSGOAL"):
+            sec.items = [(reach, fold(f, leaf, node), pos) for reach, f, pos in sec.items]
+
+
 def build_spec(
     sections: list[Section],
     file: str = "<string>",
@@ -214,6 +237,9 @@ def build_spec(
     env_vars, sys_vars = _declare(sections, file, text)
     env_names = {v.name: v for v in env_vars}
     sys_names = {v.name: v for v in sys_vars}
+    caps = {n for n in ("TRUE", "FALSE") if n in env_names or n in sys_names}
+    if caps:
+        _caps_as_variables(sections, caps)
     warnings: list[Diagnostic] = []
     inits: dict[str, Section] = {}
     trans: dict[str, list[Expr]] = {"ENVTRANS": [], "SYSTRANS": []}

@@ -70,7 +70,9 @@ class _Builder(Transformer):
 
     # formulas
     def const(self, ch):
-        return Const(ch[0].type in ("TRUE", "TRUE_CAPS"), self._pos(ch[0]))
+        tok = ch[0]
+        caps = str(tok) if tok.type in ("TRUE_CAPS", "FALSE_CAPS") else ""
+        return Const(tok.type in ("TRUE", "TRUE_CAPS"), self._pos(tok), caps)
 
     def var(self, ch):
         return Var(str(ch[0]), len(ch) == 2, self._pos(ch[0]))

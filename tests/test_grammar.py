@@ -114,8 +114,23 @@ def test_upper_case_constants_read_as_gr1cs_and_names_that_start_with_them_are_n
         Binary("->", Var("y"), Const(True)),
         Nary("|", (Const(False), Var("TRUEx"), Var("Falsey"))),
     )
-    with pytest.raises(SpecError, match="1:6: error: expected a variable name"):
-        parse_spec("SYS: TRUE;")
+
+
+def test_declared_true_and_false_are_variables_as_in_gr1c():
+    """gr1c has no TRUE/FALSE constants: a spec may name variables so."""
+    spec = parse_spec("ENV: TRUE;\nSYS: FALSE [0,2] y;\n"
+                      "SYSTRANS: [](y' <-> TRUE') & [](FALSE' != 1 -> !TRUE);\nSYSGOAL: []<>(TRUE | False);")
+    assert [v.name for v in spec.env_vars] == ["TRUE"] and spec.sys_vars[0] == Variable("FALSE", (0, 2))
+    assert spec.sys_trans == (
+        Binary("<->", Var("y", True), Var("TRUE", True)),
+        Binary("->", Cmp("FALSE", True, "!=", 1), Not(Var("TRUE"))),
+    )
+    assert spec.sys_goals == (Nary("|", (Var("TRUE"), Const(False))),)
+    # Undeclared, FALSE is still the constant; primed, it is an undeclared name.
+    assert parse_spec("ENV: TRUE;\nSYS: y;\nSYSGOAL: []<>(TRUE & FALSE);").sys_goals == (
+        Nary("&", (Var("TRUE"), Const(False))),)
+    with pytest.raises(SpecError, match="undeclared variable 'TRUE'"):
+        parse_spec("SYS: y;\nSYSGOAL: []<>TRUE';")
 
 
 def test_identifiers_with_dots_and_negative_domains():
