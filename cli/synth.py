@@ -82,6 +82,10 @@ def load_game(spec_path: str, init: InitMode, bdd: str | None, verbose: bool, re
 
 def report_unrealizable(game, result) -> None:
     click.echo("Unrealizable.")
+    if game.sys_init == game.bdd.false and game.spec.sys_init is not None:
+        click.echo("SYSINIT holds in no state within the domains of its variables: "
+                   "the system has no initial state to choose.", err=True)
+        return
     examples = result.losing_examples(game)
     if examples == [{}]:
         click.echo("No state satisfying the initial conditions is winning.", err=True)

@@ -203,6 +203,15 @@ def test_cli_realizable_exit_codes(tmp_path):
     assert r.exit_code == 3 and "Unrealizable." in r.output
 
 
+def test_cli_unrealizable_because_sysinit_holds_nowhere_says_so(tmp_path):
+    spec = tmp_path / "s.spc"
+    spec.write_text("ENV: e;\nSYS: s [0,5];\nSYSINIT: s = 7;\nSYSGOAL: []<> s = 1;\n")
+    r = run(["realizable", str(spec)])
+    assert r.exit_code == 3, r.output
+    assert "SYSINIT holds in no state within the domains of its variables" in r.output
+    assert "Losing" not in r.output
+
+
 def test_cli_synth_writes_each_format_atomically(tmp_path):
     spec = tmp_path / "c.spc"
     spec.write_text(COUNTER)
