@@ -130,8 +130,8 @@ reorder_option = click.option(
     expose_value=False,
     callback=_set_reorder,
     help="CUDD variable reordering while compiling: auto (sift once, keep the order if the "
-    "transition relations shrink 4x, and reorder dynamically from the moment one passes 100,000 "
-    "nodes; default), on (dynamic reordering), off (declared order).",
+    "transition relations shrink 4x; if one passes 100,000 nodes, start over in the variables' order "
+    "of appearance; default), on (dynamic reordering), off (declared order).",
 )
 
 

@@ -33,6 +33,7 @@ from gr1patch.grammar.ast import (
     Var,
     Variable,
     fold,
+    walk,
 )
 
 from .bdd import MintermEnumerator, and_exists, backend_name, default_reorder, new_manager, set_reordering
@@ -337,16 +338,29 @@ class _Lowering:
 
 
 def _declare(bdd: Any, variables: tuple[Variable, ...]) -> list[VarBits]:
+    """The variables' bits, each declared next to its primed copy (a bit
+    declared already keeps its place)."""
     out = []
     for v in variables:
-        bits, pbits = [], []
-        for k in range(v.nbits):
-            b = f"{v.name}@{k}"
-            bdd.declare(b, b + "'")
-            bits.append(b)
-            pbits.append(b + "'")
+        bits = [f"{v.name}@{k}" for k in range(v.nbits)]
+        pbits = [b + "'" for b in bits]
+        for b, bp in zip(bits, pbits):
+            bdd.declare(b, bp)
         out.append(VarBits(v.name, v.low, v.high, bits, pbits, v.is_bool))
     return out
+
+
+def _appearance_order(spec: Spec) -> list[Variable]:
+    """The variables in the order they first appear in ENVTRANS, SYSTRANS,
+    the initial conditions and the goals; the others last, as declared."""
+    seen: dict[str, None] = {}
+    for e in chain(spec.env_trans, spec.sys_trans, (f for f in (spec.env_init, spec.sys_init) if f is not None),
+                   spec.env_goals, spec.sys_goals):
+        for node in walk(e):
+            if isinstance(node, (Var, Cmp)):
+                seen.setdefault(node.name, None)
+    by_name = {v.name: v for v in spec.variables}
+    return [by_name[n] for n in seen if n in by_name] + [v for v in spec.variables if v.name not in seen]
 
 
 def _domain(bdd: Any, vars_: list[VarBits], primed: bool) -> Any:
@@ -369,37 +383,44 @@ def conjoin(bdd: Any, parts: Iterable[Any]) -> Any:
 AUTO_REORDER_GAIN = 4.0
 
 
-# ``reorder=None``: a transition relation that passes this many nodes while
-# its conjuncts are conjoined in the declared order turns dynamic
-# reordering on for the rest of the compile (and the order it finds is
-# kept).  Pairs like ``[](r_i' -> g_i')``, ENV declared before SYS, double
-# the conjunction with each pair in the declared order: 30 such pairs did
-# not compile in 100 s and 3 GB, and take 0.4 s this way.  No corpus spec
-# or family instance comes near it (arbiter(9)'s ENVTRANS: 49,197 nodes).
+# ``reorder=None``: when a transition relation passes this many nodes while
+# its conjuncts are conjoined in the declared order, the compile starts over
+# with the variables in their order of first appearance (``_appearance_order``),
+# and if it passes them again, dynamic reordering goes on from there (and the
+# order it finds is kept).  Pairs like ``[](r_i' -> g_i')``, ENV declared
+# before SYS, double the conjunction with each pair in the declared order:
+# 30 such pairs did not compile in 100 s and 3 GB; in the order of
+# appearance the relation is linear in the pairs.  No corpus spec comes
+# near the limit (the largest, jit/2trolls's SYSTRANS: 19,624 nodes).
 AUTO_REORDER_LIMIT = 100_000
 
 
-def _conjoin_watched(bdd: Any, parts: Iterable[Any], limit: int | None) -> tuple[Any, bool]:
-    """(conjunction of ``parts``, whether it turned dynamic reordering on):
-    with ``limit``, reordering goes on (and the BDDs are sifted once) as soon
-    as the running conjunction has more than ``limit`` nodes."""
+def _conjoin_watched(bdd: Any, parts: Iterable[Any], limit: int | None,
+                     dynamic_at_limit: bool) -> tuple[Any, bool]:
+    """(conjunction of ``parts``, whether it turned dynamic reordering on).
+    With ``limit``, as soon as the running conjunction has more than
+    ``limit`` nodes: (None, False) (give this order up), or with
+    ``dynamic_at_limit`` dynamic reordering on (the BDDs sifted once)."""
     u, dynamic = bdd.true, False
     for part in parts:
         u &= part
         if limit is not None and not dynamic and u.dag_size > limit:
+            if not dynamic_at_limit:
+                return None, False
             set_reordering(bdd, True)
             bdd.reorder()
             dynamic = True
     return u, dynamic
 
 
-def _sift_if_much_smaller(bdd: Any, env_trans: Any, sys_trans: Any) -> bool:
-    """One sifting pass; back to the declared order unless it paid off."""
+def _sift_if_much_smaller(bdd: Any, env_trans: Any, sys_trans: Any, gain: float = AUTO_REORDER_GAIN) -> bool:
+    """One sifting pass; back to the order before it unless ENVTRANS +
+    SYSTRANS shrank ``gain`` times."""
     before = env_trans.dag_size + sys_trans.dag_size
     declared = dict(bdd.var_levels)
     bdd.reorder()
     after = env_trans.dag_size + sys_trans.dag_size
-    if after * AUTO_REORDER_GAIN <= before:
+    if after * gain <= before:
         return True
     bdd.reorder(declared)
     return False
@@ -419,10 +440,12 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
       the declared order, which made the gridworld fixpoints 4 times faster
       than CUDD's dynamic reordering did (1024x1024 corpus gridworld).  But
       if ENVTRANS or SYSTRANS passes ``AUTO_REORDER_LIMIT`` nodes while
-      its conjuncts are conjoined, dynamic reordering goes on from there
-      and its order is kept (the declared order can be exponentially
-      worse: 30 pairs ``[](e_i' -> s_i')``, ENV before SYS).  On autoref:
-      off (10-15x slower with it on).
+      its conjuncts are conjoined, the compile starts over in the order
+      of first appearance of the variables, and if that passes it too,
+      dynamic reordering goes on from there and its order is kept (the
+      declared order can be exponentially worse: 30 pairs
+      ``[](e_i' -> s_i')``, ENV before SYS).  On autoref: off (10-15x
+      slower with it on).
     - ``True``: dynamic reordering while compiling (the earlier default).
     - ``False``: the declared order, never reordered.
 
@@ -433,12 +456,26 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
     stable order.
     """
     t0 = time.perf_counter()
-    bdd = new_manager(backend)
-    name = backend_name(bdd)
     if reorder is None:
         reorder = default_reorder()
+    game = _compile(spec, backend, reorder, appearance=False)
+    if game is None:  # (auto only) the declared order blew up
+        game = _compile(spec, backend, reorder, appearance=True)
+    game.timings["compile"] = time.perf_counter() - t0
+    return game
+
+
+def _compile(spec: Spec, backend: str | None, reorder: bool | None, appearance: bool) -> Game | None:
+    """``compile_spec``'s work on a fresh manager, the bits declared in the
+    order of appearance if ``appearance``; None when ``reorder`` is None
+    (auto, on cudd), not ``appearance``, and a transition relation passed
+    ``AUTO_REORDER_LIMIT``."""
+    bdd = new_manager(backend)
+    name = backend_name(bdd)
     auto = reorder is None and name == "cudd"
     set_reordering(bdd, False)
+    if appearance:
+        _declare(bdd, tuple(_appearance_order(spec)))
     env_vars = _declare(bdd, spec.env_vars)
     sys_vars = _declare(bdd, spec.sys_vars)
     if name == "cudd":
@@ -456,15 +493,23 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
     env_parts = [lower(e) for e in spec.env_trans]
     sys_parts = [lower(e) for e in spec.sys_trans]
     limit = AUTO_REORDER_LIMIT if auto else None
-    env_trans, env_grew = _conjoin_watched(bdd, chain(env_parts, (care_x, care_xp)), limit)
-    sys_trans, sys_grew = _conjoin_watched(bdd, chain(sys_parts, (care_y, care_yp)), None if env_grew else limit)
+    env_trans, env_grew = _conjoin_watched(bdd, chain(env_parts, (care_x, care_xp)), limit, appearance)
+    if env_trans is None:
+        return None
+    sys_trans, sys_grew = _conjoin_watched(bdd, chain(sys_parts, (care_y, care_yp)),
+                                           None if env_grew else limit, appearance)
+    if sys_trans is None:
+        return None
     env_goals = [lower(e) & care_x & care_y for e in spec.env_goals]
     sys_goals = [lower(e) & care_x & care_y for e in spec.sys_goals]
     if not sys_goals and not spec.reach:
         sys_goals = [care_x & care_y]
     set_reordering(bdd, False)
     if auto and not (env_grew or sys_grew):
-        _sift_if_much_smaller(bdd, env_trans, sys_trans)
+        # (in the order of appearance, the declared one having blown up:
+        # the sifted order whenever it is smaller; arbiter(10)'s and
+        # lift(10)'s fixpoints were slower in the order of appearance)
+        _sift_if_much_smaller(bdd, env_trans, sys_trans, 1.0 if appearance else AUTO_REORDER_GAIN)
 
     game = Game(
         bdd=bdd,
@@ -486,7 +531,6 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
         xp_bits=[b for v in env_vars for b in v.pbits],
         yp_bits=[b for v in sys_vars for b in v.pbits],
     )
-    game.timings["compile"] = time.perf_counter() - t0
     return game
 
 

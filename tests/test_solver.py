@@ -294,8 +294,8 @@ def test_cli_reorder_choices_give_verified_strategies(tmp_path, choice, monkeypa
 def test_auto_reorder_steps_in_when_the_declared_order_blows_up(monkeypatch):
     """ENV before SYS and a pair [](e_i' -> s_i') per variable: in the
     declared order the conjunction doubles with each pair (2**20 nodes
-    here); auto turns dynamic reordering on once it is large, and keeps
-    the order it finds.  A gridworld keeps the declared order."""
+    here); auto starts over in the order of appearance, where each pair
+    is adjacent (then sifts).  A gridworld keeps the declared order."""
     monkeypatch.delenv("GR1PATCH_REORDER", raising=False)
     n = 20
     text = (f"ENV: {' '.join(f'e{i}' for i in range(n))};\n"
