@@ -128,6 +128,9 @@ class ModeReport:
     local_states: int = 0
     replaced: int = 0
     added: int = 0
+    # Nodes of this mode repaired too when kept goal nodes were re-planned
+    # (PatchReport.replan_rounds), beyond the |U_i| of eq. (6).
+    replanned: int = 0
 
 
 @dataclass
@@ -211,7 +214,9 @@ class PatchReport:
         ]
         for m in self.modes:
             out.append(
-                f"mode {m.mode}: |U_i| {m.affected}, |Entry| {m.entries}, |Exit| {m.exits}, "
+                f"mode {m.mode}: |U_i| {m.affected}"
+                + (f" (+{m.replanned} re-planned)" if m.replanned else "")
+                + f", |Entry| {m.entries}, |Exit| {m.exits}, "
                 f"m* {m.m_star}, shift {m.shift}, local iterations {m.local_iterations}, "
                 f"nodes replaced {m.replaced}, added {m.added}"
             )
@@ -532,6 +537,7 @@ def patch(
     ``progress`` (see ``fixpoint.Stats``) is told each phase.
     """
     t_start = time.perf_counter()
+    init = InitMode(init)  # (its value, a str, must mean the same)
     if progress is not None:
         progress(lambda: f"patch: indexing the strategy ({len(strategy.nodes):,} nodes)")
     strategy = one_node_per_key(strategy)
@@ -591,6 +597,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
     n_modes = len(game.sys_goals)
     U = {i: sorted(v for v in affected if nodes[v].mode == i and nodes[v].rgrad > 0)
          for i in range(n_modes)}
+    u_sizes = {i: len(vs) for i, vs in U.items()}  # eq. (6); re-planning may add to U
     report.timings["affected"] = time.perf_counter() - t0
 
     if not affected and not dropped:
@@ -688,7 +695,8 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
     report.initial_rechosen = len(uninit)
     _merge(local, index, locals_, goal_nodes, dropped, report, uninit, new_initial)
     for m in report.modes:
-        m.affected = len(U.get(m.mode, ()))
+        m.affected = u_sizes.get(m.mode, 0)
+        m.replanned = len(U.get(m.mode, ())) - m.affected
     report.timings["merge"] = time.perf_counter() - t0
     report.pre_calls = stats.pre_calls
     result = Strategy(strategy.env, strategy.sys, index.nodes, dict(strategy.extra))
@@ -1410,8 +1418,10 @@ class PatchSession:
     patches and edits its own copy of the automaton in place, so a patch
     step costs what it touches, not the automaton's size.  ``strategy`` is
     the current strategy (ids 0..N-1, reachable nodes only); its node list
-    is the session's own and changes with the next ``apply`` (copy it to
-    keep it).  The strategy given to the constructor is never changed.
+    is the session's own and changes with the next ``apply`` (copy the list
+    to keep it: the Node objects in it are never changed, a patch replaces
+    those it changes).  The strategy given to the constructor is never
+    changed.
 
     ``freeze_heap``: for a long online session on a large world.  A
     compiled game keeps its spec's syntax tree, most of the process's
@@ -1429,7 +1439,7 @@ class PatchSession:
                  freeze_heap: bool = False):
         self.game = game
         self.strategy = one_node_per_key(strategy)
-        self.init = init
+        self.init = InitMode(init)
         self.freeze_heap = freeze_heap
         self.reports: list[PatchReport] = []
         self._index: _Index | None = None
@@ -1450,25 +1460,30 @@ class PatchSession:
 
     def apply(self, changes: EdgeChanges, max_grow: int | None = None, check: bool | str = True,
               progress: Callable[[Callable[[], str]], None] | None = None) -> PatchReport:
-        """Patch the current strategy; on PatchError nothing changes.
+        """Patch the current strategy; on PatchError nothing changes, and on
+        any other exception (an internal error) ``strategy`` and ``game``
+        stay as they were too.
 
-        ``check`` and ``progress`` as for :func:`patch`; with a check the node objects are
-        copied on write during the patch so the previous automaton stays
-        intact for ``verify_local`` (a list copy, no node copies).
+        ``check`` and ``progress`` as for :func:`patch`.  The node objects
+        are copied on write during the patch, so the previous automaton
+        stays intact (a list copy, no node copies) for ``verify_local`` and
+        for the way back after an internal error.
         """
         self.prepare()
         index = self._index
-        before = self.strategy
-        if check:
-            before = Strategy(before.env, before.sys, list(index.nodes), before.extra)
-            index.owned = set()
+        before = Strategy(self.strategy.env, self.strategy.sys, list(index.nodes), self.strategy.extra)
+        index.owned = set()
         try:
             strategy, game, report = _patch(self.game, before, index, changes, max_grow, self.init, check,
                                             progress)
         except PatchError:
             raise
         except BaseException:
-            self._index = None  # an internal error may leave it half-edited
+            # The index may be half-edited, and with it the current node
+            # list after a first step: rebuilt from the copy on next use.
+            self._index = None
+            if self.strategy.nodes is index.nodes:
+                self.strategy = before
             raise
         finally:
             index.owned = None

@@ -12,6 +12,7 @@ import pytest
 
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
+from gr1patch.grammar.ast import InitMode
 from gr1patch.solver.changes import apply_changes
 from gr1patch.solver.formats import read_strategy, write_json
 from gr1patch.solver.patch import PatchError, PatchSession, patch
@@ -218,6 +219,39 @@ def test_session_unchanged_on_failure():
     with pytest.raises(PatchError):
         session.apply(parse_edc("1\n2\n3\nblocksys 2\n", spec))
     assert session.strategy is before and session.game is game and not session.reports
+
+
+@pytest.mark.parametrize("check", [True, False])
+def test_session_unchanged_after_an_internal_error(monkeypatch, check):
+    """An internal error in the middle of a merge (forced here) leaves the
+    session's strategy and game as they were, and the next step works."""
+    from gr1patch.solver import patch as patch_module
+
+    text = example_path("gridworld.spc").read_text()
+    world = gw.parse_world(text)
+    spec, game = load(text)
+    session = PatchSession(game, synthesize(game).strategy)
+    first = gw.block(world, session.strategy, 1, spec_text=text, is_realizable=gw.solver_realizable)
+    session.apply(parse_edc(first.edc_text, spec), check=check)
+    strategy, changed = session.strategy, session.game
+    snapshot = [(n.state, n.mode, n.rgrad, n.initial, list(n.trans)) for n in strategy.nodes]
+    real = patch_module._compact
+
+    def broken(index, dead, c):
+        real(index, dead, c)
+        raise RuntimeError("forced")
+
+    monkeypatch.setattr(patch_module, "_compact", broken)
+    second = gw.block(first.world, strategy, 2, spec_text=first.changed_spec_text,
+                      is_realizable=gw.solver_realizable)
+    nxt = parse_edc(second.edc_text, spec)
+    with pytest.raises(RuntimeError, match="forced"):
+        session.apply(nxt, check=check)
+    assert session.game is changed
+    assert [(n.state, n.mode, n.rgrad, n.initial, list(n.trans)) for n in session.strategy.nodes] == snapshot
+    monkeypatch.setattr(patch_module, "_compact", real)
+    session.apply(nxt, check=check)
+    assert verify(session.game, session.strategy).ok
 
 
 # ------------------------------------------------------------ env-edge changes
@@ -495,6 +529,40 @@ def test_several_changes_where_a_replaced_node_also_lost_a_move(edc):
     assert result.nodes and all(n.state[1] != 2 and n.state[0] == 1 for n in result.nodes if not n.initial)
 
 
+def test_report_counts_eq6_apart_from_replanned_nodes():
+    """|U_i| is eq. (6)'s set; the nodes re-planning adds are counted apart
+    (they used to be added to |U_i|, which then exceeded Cond1 + Cond2)."""
+    spec, game = load(families.arbiter(2))
+    strategy = synthesize(game).strategy
+    changes = parse_edc("0 0 0 0\n0 0 0 1\n0 0 1 1\n1 0 0 0\nblockenv 0 1\nrelax 1 0 0 0 0 0\n"
+                        "restrict 0 0 0 1 0 0 0 0\n", spec)
+    result, changed, report = patch(game, strategy, changes, check="full")
+    data = report.to_json()
+    assert report.replan_rounds > 0 and sum(m.replanned for m in report.modes) > 0
+    affected = data["affected"]
+    assert sum(affected["U_i"].values()) + affected["goal_nodes"] <= affected["cond1"] + affected["cond2"]
+    assert any("re-planned" in line for line in report.lines())
+
+
+@pytest.mark.parametrize("init, sysinit", [(InitMode.ALL_ENV_EXIST_SYS_INIT, ""),
+                                           (InitMode.ONE_SIDE_INIT, "SYSINIT: e = 1;\n")])
+def test_init_given_as_a_string_is_the_init_mode(init, sysinit):
+    """InitMode is a str enum: its value must work as the member does (the
+    patch re-chooses the lost initial state in both cases; given the value,
+    it used to refuse)."""
+    spec = parse_spec("ENV: e [0,2];\nSYS: s;\nSYSTRANS: [](s' <-> (e' = 1));\n" + sysinit, "x", init=init)
+    game = compile_spec(spec)
+    strategy = synthesize(game, init).strategy
+    changes = parse_edc("1 0\nrestrict 1 0 2 0\n", spec)
+    by_member = patch(game, strategy, changes, init=init, check="full")[0]
+    by_value = patch(game, strategy, changes, init=init.value, check="full")[0]
+    assert [(n.state, n.mode, n.rgrad, n.initial, n.trans) for n in by_value.nodes] == [
+        (n.state, n.mode, n.rgrad, n.initial, n.trans) for n in by_member.nodes]
+    session = PatchSession(game, strategy, init=init.value)
+    assert session.apply(changes).initial_rechosen == 1
+    assert verify(apply_changes(game, changes), session.strategy, init=init).ok
+
+
 RANDOM_CHANGE_SPECS = [
     pytest.param(ARBITER2, id="arbiter2"),
     pytest.param(LIFT2, id="lift2"),
@@ -662,8 +730,6 @@ def test_a_lost_initial_state_is_chosen_again():
 
 
 def test_a_lost_initial_state_is_chosen_again_under_one_side_init():
-    from gr1patch.grammar.ast import InitMode
-
     one = InitMode.ONE_SIDE_INIT
     spec = parse_spec(FOLLOW_E + "SYSINIT: e = 1;\n", "<test>", init=one)  # the system picks one state
     game = compile_spec(spec)
@@ -677,8 +743,6 @@ def test_a_lost_initial_state_is_chosen_again_under_one_side_init():
 
 
 def test_a_lost_initial_state_is_refused_where_init_fixes_it():
-    from gr1patch.grammar.ast import InitMode
-
     spec = parse_spec(FOLLOW_E, "<test>", init=InitMode.ALL_INIT)
     game = compile_spec(spec)
     strategy = synthesize(game, InitMode.ALL_INIT).strategy

@@ -6,6 +6,7 @@ change outside N (or a missing old strategy) falls back to the full verify."""
 from __future__ import annotations
 
 import copy
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -17,6 +18,7 @@ from gr1patch.solver.patch import PatchSession, patch
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.automaton import Node, Strategy
 from gr1patch.solver.verify import _local_precondition, _nodes_in, verify, verify_local
+from gr1patch.specs import gridworld as gw
 from gen import mutate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "specs" / "examples"
@@ -300,24 +302,29 @@ def test_random_mutations_agree_with_full_verify(request, fixture, seed, ids):
 
 
 @pytest.fixture(scope="module")
-def session_env_blocked():
-    """A ``blockenv`` as the second change of a PatchSession (whose ranks are
-    spaced out, so that a patch keeps the other nodes as they are): the
-    strategy before it, as the session leaves it, and after it."""
-    spec = parse_spec(SPEC.read_text(), str(SPEC))
+def session_second_block():
+    """A second new obstacle through a PatchSession (whose ranks are spaced
+    out, so that a patch keeps the other nodes as they are): the game and
+    strategy before it, as the session leaves them, and after it.  (A
+    blockenv here changed the successors of most nodes; the session copies
+    the nodes it changes, so those are not shared.)"""
+    text = SPEC.read_text()
+    spec = parse_spec(text, str(SPEC))
     game = compile_spec(spec)
     session = PatchSession(game, synthesize(game).strategy)
     session.apply(parse_edc(EDC.read_text(), spec, str(EDC)))
     before, original = session.strategy, session.game
     before = Strategy(before.env, before.sys, list(before.nodes))
-    start = " ".join(map(str, before.nodes[0].state))
-    changes = parse_edc(f"{start}\nblockenv 1 12\n", spec, "<edc>")
+    world = gw.parse_world(text)
+    world = replace(world, robot_blocked=world.robot_blocked + ((2, 2),))
+    changes = parse_edc(gw.block(world, before, 0, spec_text=text, is_realizable=gw.solver_realizable).edc_text,
+                        spec, "<edc>")
     session.apply(changes, check=False)
     region = neighbourhood_bdd(original, changes) & original.care
     return original, session.game, before, session.strategy, region
 
 
-@pytest.mark.parametrize("fixture", ["patched", "session_env_blocked"])
+@pytest.mark.parametrize("fixture", ["patched", "session_second_block"])
 @pytest.mark.parametrize("seed", range(4))
 def test_random_mutations_of_shared_nodes_agree_with_full_verify(request, fixture, seed):
     """As a patch leaves it: the new automaton holds the old one's own Node
