@@ -402,14 +402,22 @@ def _conjoin_watched(bdd: Any, parts: Iterable[Any], limit: int | None,
     ``limit`` nodes: (None, False) (give this order up), or with
     ``dynamic_at_limit`` dynamic reordering on (the BDDs sifted once)."""
     u, dynamic = bdd.true, False
-    for part in parts:
+    next_check = 0
+    for i, part in enumerate(parts):
         u &= part
-        if limit is not None and not dynamic and u.dag_size > limit:
+        if limit is None or dynamic or i < next_check:
+            continue
+        size = u.dag_size
+        if size > limit:
             if not dynamic_at_limit:
                 return None, False
             set_reordering(bdd, True)
             bdd.reorder()
             dynamic = True
+        # Far below the limit, the size is not measured after every conjunct
+        # (5% of a paper gridworld's compile): the blow-ups this guards
+        # against about double it per conjunct, so skip the doublings left.
+        next_check = i + max(1, min(16, (limit // max(size, 1)).bit_length() - 1))
     return u, dynamic
 
 
