@@ -69,11 +69,13 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, 
             spec.file, spec.sys_goals[0].pos.line, spec.sys_goals[0].pos.column,
         )
     result = read_strategy(text, name, spec)
+    v0 = text.strip() != "" and detect_format(text) == "aut" and _aut_version(text) == 0
     if recompute:
-        v0 = detect_format(text) == "aut" and _aut_version(text) == 0
         result = _recompute(result, spec, name, v0)
         if result is None:
             sys.exit(EXIT_NEGATIVE)
+    elif v0:
+        _mark_initial(result, spec, name)
     if diff_path is not None:
         old_text, old_name = read_input(diff_path)
         if old_text.strip() and detect_format(old_text) == "aut":
@@ -88,6 +90,16 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, 
         write_output(dot_diff(before, result, old_name), output)
         return
     write_output(WRITERS[fmt](result), output)
+
+
+def _mark_initial(strategy, spec, name: str) -> None:
+    """aut version 0 has no initial flags: flag, as ``verify`` and
+    ``patch`` do, the nodes whose state satisfies ENVINIT & SYSINIT, so
+    that the converted file does not lose them (in its own frame: no BDD
+    outlives the command in a traceback)."""
+    n = mark_initial(compile_spec(spec), strategy)
+    click.echo(f"{name}: note: aut version 0 has no initial flags: {n} node(s) whose state "
+               "satisfies ENVINIT & SYSINIT taken as initial", err=True)
 
 
 def _recompute(strategy, spec, name: str, aut_v0: bool):

@@ -9,7 +9,13 @@ import click
 
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_spec
-from gr1patch.solver.formats import annotation_unknown, detect_format, read_strategy
+from gr1patch.solver.formats import (
+    ANNOTATION_GR1C,
+    annotation_convention,
+    annotation_unknown,
+    detect_format,
+    read_strategy,
+)
 from gr1patch.solver.reachability import is_reach_strategy
 from gr1patch.solver.verified import record
 from gr1patch.solver.verify import mark_initial, verify as verify_strategy
@@ -48,7 +54,8 @@ def verify(spec_path: str, strategy_path: str, init, no_annotation: bool, reach:
 
     Checks the variables and domains, initial coverage (--init), that every
     node answers every env move with a legal move, the reach annotation
-    (Definition 1 of the paper; skip with --no-annotation), and the GR(1)
+    (Definition 1 of the paper; skip with --no-annotation; skipped, with a
+    note, for gr1c's JSON and for a strategy without one), and the GR(1)
     objective on the automaton graph; for a reachability game, that every
     play reaches the goal or keeps the environment from an env goal (a goal
     node ends the play).  Exit 0 if all hold, 1 with a report
@@ -84,16 +91,30 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, reach: bo
         n = mark_initial(game, strategy)
         note = (f"aut version 0 has no initial flags: {n} node(s) whose state satisfies "
                 "ENVINIT & SYSINIT taken as initial")
+    skipped = None
     if annotation and annotation_unknown(strategy):
-        annotation = False
-        unknown = ("the strategy carries no reach annotation (rgrad -1, unknown, on every node): "
+        skipped = ("the strategy carries no reach annotation (rgrad -1, unknown, on every node): "
                    "Definition 1 not checked (gr1patch convert --recompute-annotation --spec SPEC adds one)")
-        note = unknown if note is None else f"{note}; {unknown}"
+    elif annotation and not is_aut and annotation_convention(strategy) == ANNOTATION_GR1C:
+        # gr1c's files are to work unchanged; their mode/rgrad mean something
+        # else, and the objective is checked on the graph whatever they say.
+        skipped = ("the strategy is gr1c's (its JSON says so), whose mode/rgrad follow another "
+                   "convention: Definition 1 not checked, the rest is (gr1patch patch recomputes "
+                   "an annotation)")
+    if skipped is not None:
+        annotation = False
+        note = skipped if note is None else f"{note}; {skipped}"
     with Progress() as progress:
         result = verify_strategy(game, strategy, init=init, annotation=annotation, reach=reach,
                                  progress=progress)
     if result.ok and annotation and not reach:
         record(game, init, text)  # gr1patch patch need not check this input again
+    if not result.ok and not reach and not spec.sys_goals:
+        # An empty SYSGOAL reads as GR(1)'s []<>True unless told otherwise,
+        # and an aut file cannot say it is gr1patch rg's.
+        hint = ("SYSGOAL is empty, so this was checked as a GR(1) game (goal []<>True); a strategy "
+                "of the reachability game (gr1patch rg: block the environment) is checked with --reach")
+        note = hint if note is None else f"{note}; {hint}"
     if as_json:
         data = result.to_json(strategy)
         if note is not None:

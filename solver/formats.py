@@ -340,9 +340,10 @@ def read_strategy(text: str, file: str = "<input>", spec: SpecLike = None) -> St
     for aut, which does not name its variables; for JSON it is optional and,
     if given, must match the file's ENV/SYS (``check_variables``).
     """
-    if not text.strip():
+    if not any(line.strip() and not line.lstrip().startswith("#") for line in text.splitlines()):
         raise InputError(
-            "empty strategy file: expected gr1c JSON (starting with '{') or aut text", file
+            "empty strategy file (nothing but blank lines and comments): expected gr1c JSON "
+            "(starting with '{') or aut text (an empty automaton is the version line '1' alone)", file
         )
     if detect_format(text) == "json":
         strategy = read_json(text, file)

@@ -37,7 +37,7 @@ ANNOTATION = (
     "gr1patch reach annotation of a reachability game (Definition 1 of Livingston et al., "
     "one goal): rgrad == 0 iff the state satisfies the goal, and such a node ends the play "
     "(no successors); along every edge rgrad strictly decreases, or both states violate a "
-    "common env goal and rgrad does not increase"
+    "common env goal"
 )
 
 

@@ -50,8 +50,8 @@ ANNOTATION = (
     "gr1patch reach annotation (Definition 1 of Livingston et al.): rgrad == 0 "
     "iff the state satisfies system goal `mode`; along every edge from rgrad > 0 "
     "the mode is kept and rgrad strictly decreases, or both states violate a "
-    "common env goal and rgrad does not increase; from rgrad == 0 the mode "
-    "advances past the goals the state satisfies"
+    "common env goal; from rgrad == 0 the mode advances past the goals the "
+    "state satisfies"
 )
 
 

@@ -149,6 +149,19 @@ def test_convert_recompute_of_aut_v0_marks_initial_nodes(tmp_path):
     assert verify(game, s).ok and s.initial_nodes()
 
 
+@pytest.mark.parametrize("fmt", ["json", "aut"])
+def test_convert_of_aut_v0_keeps_its_initial_nodes(tmp_path, fmt):
+    """aut version 0 has no initial flags: a plain convert flags them as
+    verify and patch do (it used to write every node non-initial)."""
+    out = tmp_path / f"f.{fmt}"
+    r = convert(STRATEGIES / "follow_gr1c_v0.aut", "--spec", STRATEGIES / "follow.spc", "-t", fmt, "-o", out)
+    assert r.exit_code == 0, r.output
+    assert "taken as initial" in r.output
+    spec, game = load("follow.spc")
+    s = read_strategy(out.read_text(), str(out), spec)
+    assert s.initial_nodes() and verify(game, s, annotation=False).ok
+
+
 def test_convert_recompute_refuses_a_losing_strategy(tmp_path):
     out = tmp_path / "c.aut"
     r = convert(STRATEGIES / "counter_gr1c_stuck.aut", "--spec", STRATEGIES / "counter.spc",

@@ -381,6 +381,8 @@ def test_json_bad_version_and_shape():
 
 def test_empty_input():
     raises("  \n", "empty strategy file")
+    raises("# nothing here\n\n", "empty strategy file")  # as for an empty file
+    assert read_strategy("# the empty automaton\n1\n", "e.aut", VARS).nodes == []
 
 
 def test_aut_needs_variables():

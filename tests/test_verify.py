@@ -462,6 +462,46 @@ def test_gr1c_annotation_is_not_definition_1():
     assert r.exit_code == 1 and "annotation-mode" in r.output
 
 
+def _as_gr1c_json(aut_name: str, tmp_path) -> Path:
+    """The aut file as gr1c writes JSON: ids like memory addresses, the
+    producer under "gr1c", "extra" a free string."""
+    spec = parse_spec((HERE / "counter.spc").read_text())
+    s = read_strategy((HERE / aut_name).read_text(), aut_name, spec)
+    ids = [f"0x55d2b9a3e{k:03x}" for k in range(len(s.nodes))]
+    data = {"version": 1, "gr1c": "0.13.0", "date": "2026-12-01 10:00:00", "extra": "",
+            "ENV": [{n: "boolean" if d is None else list(d)} for n, d in s.env],
+            "SYS": [{n: "boolean" if d is None else list(d)} for n, d in s.sys],
+            "nodes": {ids[k]: {"state": list(n.state), "mode": n.mode, "rgrad": n.rgrad, "initial": n.initial,
+                               "trans": [ids[j] for j in n.trans]} for k, n in enumerate(s.nodes)}}
+    out = tmp_path / (aut_name + ".json")
+    out.write_text(json.dumps(data))
+    return out
+
+
+def test_gr1c_json_is_checked_without_definition_1_by_default(tmp_path):
+    """gr1c's files must work unchanged: its JSON says it is gr1c's, so its
+    annotation (another convention) is not held against Definition 1."""
+    r = run("verify", str(HERE / "counter.spc"), str(_as_gr1c_json("counter_gr1c.aut", tmp_path)))
+    assert r.exit_code == 0, r.output
+    assert "gr1c's (its JSON says so)" in r.output
+    r = run("verify", str(HERE / "counter.spc"), str(_as_gr1c_json("counter_gr1c_stuck.aut", tmp_path)))
+    assert r.exit_code == 1 and "objective" in r.output
+
+
+def test_empty_sysgoal_failure_points_at_reach(tmp_path):
+    """A reachability strategy that lost its JSON tag (through aut) fails as
+    a GR(1) one; the note says to check it with --reach."""
+    spec = tmp_path / "s.spc"
+    spec.write_text("ENV: x;\nSYS: y;\nENVTRANS: [](y -> x');\nENVINIT: !x;\nENVTRANS: [](x -> False);\n")
+    a, aut, b = tmp_path / "a.json", tmp_path / "a.aut", tmp_path / "b.json"
+    assert run("rg", str(spec), "-o", str(a)).exit_code == 0
+    assert run("convert", str(a), "-t", "aut", "-o", str(aut)).exit_code == 0
+    assert run("convert", str(aut), "--spec", str(spec), "-o", str(b)).exit_code == 0
+    r = run("verify", str(spec), str(b))
+    assert r.exit_code == 1 and "checked with --reach" in r.output
+    assert run("verify", str(spec), str(b), "--reach").exit_code == 0
+
+
 def test_aut_round_trip_of_good_strategy():
     g = game_of("counter.spc")
     s = read_strategy(write_aut(strategy(g, COUNTER)), "<aut>", g.spec)
