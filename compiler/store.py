@@ -41,6 +41,7 @@ import hashlib
 import io
 import os
 import pickle
+import stat
 import tempfile
 import time
 from importlib.resources import files
@@ -181,6 +182,8 @@ def _evict(directory: Path) -> None:
 def load(path: Path, k: str, backend: str) -> tuple[Spec, Game] | None:
     """The entry at ``path`` as (spec, game) in a fresh manager, or None."""
     try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            return None  # (a FIFO or a device there would block or never end)
         data = path.read_bytes()
         end = data.find(b"\n")
         payload = data[end + 1:]

@@ -39,8 +39,9 @@ from typing import Any
 
 from gr1patch.compiler.store import game_digest, source_digest, store_dir
 from gr1patch.grammar.ast import InitMode
+from gr1patch.solver.realizability import one_side_mode
 
-VERSION = 1
+VERSION = 2
 MAX_ENTRIES = 1000
 _CODE = ("gr1patch.grammar", "gr1patch.compiler", "gr1patch.solver", "gr1patch.cli")
 
@@ -52,7 +53,11 @@ def _entry(game: Any, init: InitMode, strategy_text: str, directory: Path | None
         return None
     try:
         h = hashlib.sha256()
-        for part in (str(VERSION), source_digest(_CODE), "GR(1)", init.value, game_digest(game)):
+        # Under ONE_SIDE_INIT the initial check also reads which INIT
+        # section was written (``SYSINIT:;`` and ``SYSINIT: True;`` compile
+        # to one game but ask for different initial nodes).
+        for part in (str(VERSION), source_digest(_CODE), "GR(1)", init.value, one_side_mode(game),
+                     game_digest(game)):
             h.update(part.encode("utf-8", "surrogatepass") + b"\0")
         h.update(strategy_text.encode("utf-8", "surrogatepass"))
     except Exception:  # the sources cannot be read (an unusual install): no record

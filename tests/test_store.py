@@ -90,6 +90,17 @@ def test_a_corrupt_or_foreign_entry_is_a_miss(where):
     assert not load_or_compile(SPEC, "s.spc")[2]
 
 
+def test_an_entry_that_is_not_a_regular_file_is_a_miss(where):
+    """A FIFO in an entry's place would block the read forever."""
+    import os
+
+    load_or_compile(SPEC, "s.spc")
+    (entry,) = where.glob("*.game")
+    entry.unlink()
+    os.mkfifo(entry)
+    assert not load_or_compile(SPEC, "s.spc")[2]
+
+
 def _planted(where, entry: Path, payload: bytes) -> None:
     # A payload with a valid header: only the unpickler stands in its way.
     entry.write_bytes(store._header(entry.stem, payload) + payload)

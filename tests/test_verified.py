@@ -67,6 +67,24 @@ def test_a_record_is_for_that_text_game_and_init(store):
     assert not recorded(game_of(TOGGLE.replace("x [0,2]", "x [0,3]")), InitMode.ALL_ENV_EXIST_SYS_INIT, "text")
 
 
+def test_one_side_init_records_tell_an_empty_sysinit_from_true(store, tmp_path):
+    """``SYSINIT:;`` and ``SYSINIT: True;`` compile to one game, but under
+    ONE_SIDE_INIT the first asks for every state as an initial node and the
+    second for one: a strategy verified for one is not taken for the other."""
+    spec = ("SYS: y [0,2];\nSYSINIT: {};\n"
+            "SYSTRANS: [](y = 0 -> y' = 0) & [](y = 1 -> y' = 1) & [](y = 2 -> y' = 2);\nSYSGOAL: []<> True;\n")
+    one, every = tmp_path / "one.spc", tmp_path / "every.spc"
+    one.write_text(spec.format("True"))
+    every.write_text(spec.format(""))
+    s = tmp_path / "s.json"
+    assert run("synth", "--init", "ONE_SIDE_INIT", one, "--verify", "-o", s).exit_code == 0
+    edc = tmp_path / "e.edc"
+    edc.write_text("1\nrelax 1 2\n")
+    r = run("patch", "--init", "ONE_SIDE_INIT", every, "-a", s, "-e", edc, "-o", tmp_path / "p.json")
+    assert r.exit_code == 2 and "not a valid annotated strategy" in r.output, r.output
+    assert not (tmp_path / "p.json").exists()
+
+
 def test_least_recently_used_entries_go(store, monkeypatch):
     import gr1patch.solver.verified as verified
 
