@@ -298,12 +298,67 @@ def _compare(bdd: Any, v: VarBits, primed: bool, op: str, value: int) -> Any:
     raise ValueError(f"unknown comparison {op!r}")
 
 
-class _Lowering:
-    """Expression -> BDD for one game's variables."""
+class _OrderGaveOut(Exception):
+    """(auto reordering only) a BDD passed ``AUTO_REORDER_LIMIT`` nodes in
+    the declared order: the compile starts over in another."""
 
-    def __init__(self, bdd: Any, variables: dict[str, VarBits]):
+
+@dataclass
+class _Watch:
+    """The size watch of ``reorder=None``: called on the running result of
+    every ``&``/``|`` chain, from a TRANS conjunct's subformulas to the
+    conjunction of the conjuncts, so a blow-up inside one conjunct
+    (``[](c1 & ... & c50)``) is caught as early as one across conjuncts.
+    Past ``limit`` nodes: ``_OrderGaveOut``, or with ``dynamic_at_limit``
+    dynamic reordering on (the BDDs sifted once).  ``limit=None``: off."""
+
+    bdd: Any
+    limit: int | None
+    dynamic_at_limit: bool
+    dynamic: bool = False
+
+    def chain(self, op: Callable[[Any, Any], Any], first: Any, rest: Iterable[Any]) -> Any:
+        u = first
+        if self.limit is None or self.dynamic:
+            for v in rest:
+                u = op(u, v)
+            return u
+        next_check = 0
+        for i, v in enumerate(rest):
+            u = op(u, v)
+            if self.dynamic or i < next_check:
+                continue
+            size = u.dag_size
+            if size > self.limit:
+                if not self.dynamic_at_limit:
+                    raise _OrderGaveOut
+                set_reordering(self.bdd, True)
+                self.bdd.reorder()
+                self.dynamic = True
+            # Far below the limit, the size is not measured after every
+            # operand (5% of a paper gridworld's compile): the blow-ups this
+            # guards against about double it per operand, so skip the
+            # doublings left.
+            next_check = i + max(1, min(16, (self.limit // max(size, 1)).bit_length() - 1))
+        return u
+
+
+def _and(a: Any, b: Any) -> Any:
+    return a & b
+
+
+def _or(a: Any, b: Any) -> Any:
+    return a | b
+
+
+class _Lowering:
+    """Expression -> BDD for one game's variables, ``&``/``|`` chains
+    under ``watch``."""
+
+    def __init__(self, bdd: Any, variables: dict[str, VarBits], watch: _Watch):
         self.bdd = bdd
         self.vars = variables
+        self.watch = watch
 
     def leaf(self, e: Expr) -> Any:
         if isinstance(e, Const):
@@ -322,9 +377,7 @@ class _Lowering:
         if isinstance(e, Not):
             return ~args[0]
         if isinstance(e, Nary):
-            if e.op == "&":
-                return reduce(lambda a, b: a & b, args)
-            return reduce(lambda a, b: a | b, args)
+            return self.watch.chain(_and if e.op == "&" else _or, args[0], args[1:])
         if isinstance(e, Binary):
             if e.op == "->":
                 return self.bdd.apply("implies", args[0], args[1])
@@ -383,8 +436,9 @@ def conjoin(bdd: Any, parts: Iterable[Any]) -> Any:
 AUTO_REORDER_GAIN = 4.0
 
 
-# ``reorder=None``: when a transition relation passes this many nodes while
-# its conjuncts are conjoined in the declared order, the compile starts over
+# ``reorder=None``: when a BDD built while compiling in the declared order
+# (a TRANS conjunct, one of its ``&``/``|`` chains, the conjunction of the
+# conjuncts, a goal) passes this many nodes, the compile starts over
 # with the variables in their order of first appearance (``_appearance_order``),
 # and if it passes them again, dynamic reordering goes on from there (and the
 # order it finds is kept).  Pairs like ``[](r_i' -> g_i')``, ENV declared
@@ -393,32 +447,6 @@ AUTO_REORDER_GAIN = 4.0
 # appearance the relation is linear in the pairs.  No corpus spec comes
 # near the limit (the largest, jit/2trolls's SYSTRANS: 19,624 nodes).
 AUTO_REORDER_LIMIT = 100_000
-
-
-def _conjoin_watched(bdd: Any, parts: Iterable[Any], limit: int | None,
-                     dynamic_at_limit: bool) -> tuple[Any, bool]:
-    """(conjunction of ``parts``, whether it turned dynamic reordering on).
-    With ``limit``, as soon as the running conjunction has more than
-    ``limit`` nodes: (None, False) (give this order up), or with
-    ``dynamic_at_limit`` dynamic reordering on (the BDDs sifted once)."""
-    u, dynamic = bdd.true, False
-    next_check = 0
-    for i, part in enumerate(parts):
-        u &= part
-        if limit is None or dynamic or i < next_check:
-            continue
-        size = u.dag_size
-        if size > limit:
-            if not dynamic_at_limit:
-                return None, False
-            set_reordering(bdd, True)
-            bdd.reorder()
-            dynamic = True
-        # Far below the limit, the size is not measured after every conjunct
-        # (5% of a paper gridworld's compile): the blow-ups this guards
-        # against about double it per conjunct, so skip the doublings left.
-        next_check = i + max(1, min(16, (limit // max(size, 1)).bit_length() - 1))
-    return u, dynamic
 
 
 def _sift_if_much_smaller(bdd: Any, env_trans: Any, sys_trans: Any, gain: float = AUTO_REORDER_GAIN) -> bool:
@@ -447,8 +475,9 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
       order, 293 sifted, fixpoint 200 s -> 0.03 s); otherwise go back to
       the declared order, which made the gridworld fixpoints 4 times faster
       than CUDD's dynamic reordering did (1024x1024 corpus gridworld).  But
-      if ENVTRANS or SYSTRANS passes ``AUTO_REORDER_LIMIT`` nodes while
-      its conjuncts are conjoined, the compile starts over in the order
+      if a BDD built while compiling (a TRANS conjunct, one of its
+      ``&``/``|`` chains, their conjunction) passes ``AUTO_REORDER_LIMIT``
+      nodes, the compile starts over in the order
       of first appearance of the variables, and if that passes it too,
       dynamic reordering goes on from there and its order is kept (the
       declared order can be exponentially worse: 30 pairs
@@ -476,7 +505,7 @@ def compile_spec(spec: Spec, backend: str | None = None, reorder: bool | None = 
 def _compile(spec: Spec, backend: str | None, reorder: bool | None, appearance: bool) -> Game | None:
     """``compile_spec``'s work on a fresh manager, the bits declared in the
     order of appearance if ``appearance``; None when ``reorder`` is None
-    (auto, on cudd), not ``appearance``, and a transition relation passed
+    (auto, on cudd), not ``appearance``, and a BDD passed
     ``AUTO_REORDER_LIMIT``."""
     bdd = new_manager(backend)
     name = backend_name(bdd)
@@ -491,29 +520,29 @@ def _compile(spec: Spec, backend: str | None, reorder: bool | None, appearance: 
             for b in v.bits:
                 bdd.group({b: 2})
     set_reordering(bdd, bool(reorder))
-    lower = _Lowering(bdd, {v.name: v for v in env_vars + sys_vars})
+    watch = _Watch(bdd, AUTO_REORDER_LIMIT if auto else None, dynamic_at_limit=appearance)
+    lower = _Lowering(bdd, {v.name: v for v in env_vars + sys_vars}, watch)
 
     care_x = _domain(bdd, env_vars, False)
     care_y = _domain(bdd, sys_vars, False)
     care_xp = _domain(bdd, env_vars, True)
     care_yp = _domain(bdd, sys_vars, True)
 
-    env_parts = [lower(e) for e in spec.env_trans]
-    sys_parts = [lower(e) for e in spec.sys_trans]
-    limit = AUTO_REORDER_LIMIT if auto else None
-    env_trans, env_grew = _conjoin_watched(bdd, chain(env_parts, (care_x, care_xp)), limit, appearance)
-    if env_trans is None:
+    try:
+        env_parts = [lower(e) for e in spec.env_trans]
+        sys_parts = [lower(e) for e in spec.sys_trans]
+        env_trans = watch.chain(_and, bdd.true, chain(env_parts, (care_x, care_xp)))
+        sys_trans = watch.chain(_and, bdd.true, chain(sys_parts, (care_y, care_yp)))
+        env_goals = [lower(e) & care_x & care_y for e in spec.env_goals]
+        sys_goals = [lower(e) & care_x & care_y for e in spec.sys_goals]
+        env_init = lower(spec.env_init) & care_x
+        sys_init = lower(spec.sys_init) & care_y
+    except _OrderGaveOut:
         return None
-    sys_trans, sys_grew = _conjoin_watched(bdd, chain(sys_parts, (care_y, care_yp)),
-                                           None if env_grew else limit, appearance)
-    if sys_trans is None:
-        return None
-    env_goals = [lower(e) & care_x & care_y for e in spec.env_goals]
-    sys_goals = [lower(e) & care_x & care_y for e in spec.sys_goals]
     if not sys_goals and not spec.reach:
         sys_goals = [care_x & care_y]
     set_reordering(bdd, False)
-    if auto and not (env_grew or sys_grew):
+    if auto and not watch.dynamic:
         # (in the order of appearance, the declared one having blown up:
         # the sifted order whenever it is smaller; arbiter(10)'s and
         # lift(10)'s fixpoints were slower in the order of appearance)
@@ -524,8 +553,8 @@ def _compile(spec: Spec, backend: str | None, reorder: bool | None, appearance: 
         spec=spec,
         env_vars=env_vars,
         sys_vars=sys_vars,
-        env_init=lower(spec.env_init) & care_x,
-        sys_init=lower(spec.sys_init) & care_y,
+        env_init=env_init,
+        sys_init=sys_init,
         env_trans=env_trans,
         sys_trans=sys_trans,
         env_trans_parts=env_parts,

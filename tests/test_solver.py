@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -310,6 +311,46 @@ def test_auto_reorder_steps_in_when_the_declared_order_blows_up(monkeypatch):
     grid = compile_spec(parse_spec_file(Path(__file__).resolve().parents[1] / "specs" / "examples" / "gridworld.spc"))
     declared = [b for v in grid.env_vars + grid.sys_vars for b in v.bits]
     assert sorted(declared, key=grid.bdd.level_of_var) == declared
+
+
+def _pairs_in_one_conjunct(n: int, form: str) -> str:
+    q = chr(39)
+    if form == "and":
+        body = " & ".join(f"(e{i}{q} -> s{i}{q})" for i in range(n))
+    else:
+        body = "!(" + " | ".join(f"(e{i}{q} & !s{i}{q})" for i in range(n)) + ")"
+    return (f"ENV: {' '.join(f'e{i}' for i in range(n))};\n"
+            f"SYS: {' '.join(f's{i}' for i in range(n))};\n"
+            f"SYSTRANS: [] ({body});\n"
+            "SYSGOAL: []<>s0;\n")
+
+
+@pytest.mark.parametrize("form", ["and", "or"])
+def test_auto_reorder_watches_inside_one_conjunct(monkeypatch, form):
+    """The same pairs inside ONE conjunct, as an ``&`` chain or (negated)
+    an ``|`` chain: the watch is on every chain, so the declared order is
+    given up before the conjunct is built whole (2**24 nodes here; it
+    used to be: 50 such clauses over 100 variables ran out of memory).
+    Measured as the compile fitting in 400 MB of address space."""
+    resource = pytest.importorskip("resource")
+    monkeypatch.delenv("GR1PATCH_REORDER", raising=False)
+    code = ("import sys\n"
+            "from gr1patch.grammar.parser import parse_spec\n"
+            "from gr1patch.compiler import compile_spec\n"
+            "from gr1patch.solver.realizability import realizable\n"
+            "game = compile_spec(parse_spec(sys.stdin.read(), 'one.spc'))\n"
+            "print(game.sys_trans.dag_size, realizable(game).realizable)\n")
+
+    def limit_memory() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (400 << 20, 400 << 20))
+
+    n = 24
+    r = subprocess.run([sys.executable, "-c", code], input=_pairs_in_one_conjunct(n, form),
+                       capture_output=True, text=True, preexec_fn=limit_memory)
+    assert r.returncode == 0, r.stderr[-500:]
+    size, verdict = r.stdout.split()
+    assert int(size) < 10 * n
+    assert verdict == "True"
 
 
 def test_cli_bad_reorder_environment_is_exit_2(tmp_path, monkeypatch):
