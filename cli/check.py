@@ -8,7 +8,7 @@ import click
 
 from gr1patch.grammar import EdgeChanges, InitMode, Spec, echo_lines, parse_edc, parse_spec
 
-from .common import guarded, init_option, read_input
+from .common import echo_warnings, guarded, init_option, read_input
 
 
 def _plural(n: int, word: str) -> str:
@@ -100,8 +100,7 @@ def check(spec_file: str, echo: bool, as_json: bool, edc_file: str | None, init:
     if edc_file is not None:
         edc_text, edc_name = read_input(edc_file)
         changes = parse_edc(edc_text, spec, edc_name)
-    for w in spec.warnings:
-        click.echo(w.format(), err=True)
+    echo_warnings(spec.warnings)
     if as_json:
         data = summary(spec)
         if echo:

@@ -43,6 +43,21 @@ def guarded(fn: Callable) -> Callable:
     return wrapper
 
 
+#: Spec warnings printed in full before the rest are counted in one line.
+WARNINGS_SHOWN = 20
+
+
+def echo_warnings(warnings) -> None:
+    """The spec's warnings on standard error, the first ``WARNINGS_SHOWN``
+    in full (a generated spec can have tens of thousands)."""
+    for w in warnings[:WARNINGS_SHOWN]:
+        click.echo(w.format(), err=True)
+    if len(warnings) > WARNINGS_SHOWN:
+        rest = len(warnings) - WARNINGS_SHOWN
+        click.echo(f"{warnings[0].file}: warning: {rest:,} more warning{'s' if rest > 1 else ''} not shown "
+                   "(gr1patch check --json lists them all)", err=True)
+
+
 def read_input(path: str) -> tuple[str, str]:
     """(text, display name) of a file argument; ``-`` is standard input."""
     if path == "-":

@@ -11,19 +11,26 @@ text of ``InputError.format()``:
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 
 @dataclass(frozen=True)
 class Diagnostic:
-    """One message about a place in a file (``line``/``column`` 0 = unknown)."""
+    """One message about a place in a file (``line``/``column`` 0 = unknown).
+
+    ``excerpt`` is what is shown of the source line under the message (the
+    line itself, or the part of a long one around ``column``) and ``caret``
+    the caret's column in it (0: none).  Only that part is kept: a generated
+    spec on one 1 MB line may get tens of thousands of warnings."""
 
     severity: str  # "error" or "warning"
     message: str
     file: str
     line: int = 0
     column: int = 0
-    source_line: str | None = None
+    excerpt: str | None = None
+    caret: int = 0
 
     def format(self) -> str:
         where = self.file
@@ -32,12 +39,21 @@ class Diagnostic:
             if self.column:
                 where += f":{self.column}"
         text = f"{where}: {self.severity}: {self.message}"
-        if self.source_line is not None and self.line:
-            src, caret = excerpt(self.source_line.rstrip("\r\n").replace("\t", " "), self.column)
-            text += f"\n  {src}"
-            if caret:
-                text += "\n  " + " " * (caret - 1) + "^"
+        if self.excerpt is not None and self.line:
+            text += f"\n  {self.excerpt}"
+            if self.caret:
+                text += "\n  " + " " * (self.caret - 1) + "^"
         return text
+
+
+def diagnostic(severity: str, message: str, file: str, line: int = 0, column: int = 0,
+               text: str | None = None) -> Diagnostic:
+    """A ``Diagnostic`` with the excerpt of line ``line`` of ``text``."""
+    span = _line_span(text, line)
+    if span is None:
+        return Diagnostic(severity, message, file, line, column)
+    shown, caret = _excerpt(text, *span, column)
+    return Diagnostic(severity, message, file, line, column, shown, caret)
 
 
 #: Longest source line shown whole under a message; a longer one (a
@@ -46,31 +62,47 @@ class Diagnostic:
 EXCERPT_WIDTH = 100
 
 
-def excerpt(src: str, column: int) -> tuple[str, int]:
-    """(the part of ``src`` to show, the caret's column in it): ``src`` itself
-    when short, else a window around ``column`` with ``...`` where it is cut."""
-    if len(src) <= EXCERPT_WIDTH:
-        return src, column
-    start = 0
+def _excerpt(text: str, start: int, end: int, column: int) -> tuple[str, int]:
+    """(the part of line ``text[start:end]`` to show, the caret's column in
+    it): the line itself when short, else a window around ``column`` with
+    ``...`` where it is cut.  Only the window is copied."""
+    while end > start and text[end - 1] == "\r":
+        end -= 1
+    if end - start <= EXCERPT_WIDTH:
+        return text[start:end].replace("\t", " "), column
+    cut = 0
     if column:
-        start = max(0, min(column - 1 - EXCERPT_WIDTH // 2, len(src) - EXCERPT_WIDTH))
-    end = start + EXCERPT_WIDTH
-    shown = src[start:end]
-    if end < len(src):
+        cut = max(0, min(column - 1 - EXCERPT_WIDTH // 2, end - start - EXCERPT_WIDTH))
+    shown = text[start + cut:start + cut + EXCERPT_WIDTH].replace("\t", " ")
+    if start + cut + EXCERPT_WIDTH < end:
         shown += "..."
-    if start:
-        return "..." + shown, column - start + 3 if column else 0
+    if cut:
+        return "..." + shown, column - cut + 3 if column else 0
     return shown, column
 
 
-def source_line(text: str | None, line: int) -> str | None:
-    """Line ``line`` (1-based) of ``text``, or None.  Lines end at ``\n``
-    only, as the parsers count them (``splitlines`` would also cut at a form
-    feed, which a spec may hold as a blank)."""
+def _line_span(text: str | None, line: int) -> tuple[int, int] | None:
+    """(start, end) of line ``line`` (1-based) of ``text``, or None.  Lines
+    end at ``\n`` only, as the parsers count them (``splitlines`` would also
+    cut at a form feed, which a spec may hold as a blank)."""
     if text is None or line < 1:
         return None
-    lines = text.split("\n")
-    return lines[line - 1] if line <= len(lines) else None
+    starts = _line_starts(text)
+    if line > len(starts):
+        return None
+    return starts[line - 1], starts[line] - 1 if line < len(starts) else len(text)
+
+
+@functools.lru_cache(maxsize=4)
+def _line_starts(text: str) -> tuple[int, ...]:
+    """The offsets where the lines of ``text`` start (one warning per
+    comparison of a large spec must not split the whole text each time)."""
+    starts = [0]
+    i = text.find("\n")
+    while i >= 0:
+        starts.append(i + 1)
+        i = text.find("\n", i + 1)
+    return tuple(starts)
 
 
 class InputError(Exception):
@@ -84,9 +116,7 @@ class InputError(Exception):
         column: int = 0,
         text: str | None = None,
     ):
-        self.diagnostic = Diagnostic(
-            "error", message, file, line, column, source_line(text, line)
-        )
+        self.diagnostic = diagnostic("error", message, file, line, column, text)
         super().__init__(self.diagnostic.format())
 
     @property
@@ -118,7 +148,7 @@ class EdcError(InputError):
 
 
 def warning(message: str, file: str, line: int = 0, column: int = 0, text: str | None = None) -> Diagnostic:
-    return Diagnostic("warning", message, file, line, column, source_line(text, line))
+    return diagnostic("warning", message, file, line, column, text)
 
 
 def decode_text(data: bytes, file: str, error: type = None) -> str:

@@ -56,6 +56,24 @@ def test_summary(spec_file):
     assert "warning" not in out.replace("1 warning", "")
 
 
+def test_many_warnings_are_counted_after_the_first_twenty(tmp_path):
+    """A generated spec on one long line with 3,000 comparisons outside a
+    domain: 20 warnings in full, then one line counting the rest; --json
+    lists all of them, each with an excerpt of the line, not the line."""
+    body = " | ".join(["x'=9"] * 3000)
+    p = tmp_path / "gen.spc"
+    p.write_text(f"SYS: x [0,3];\nSYSTRANS: [] ({body} | x'=0);\nSYSGOAL: []<> x=0;\n")
+    r = run(["check", str(p)])
+    assert r.exit_code == 0
+    assert r.stderr.count(": warning: x'=9 compares with 9") == 20
+    assert r.stderr.rstrip().endswith(f"{p}: warning: 2,980 more warnings not shown "
+                                      "(gr1patch check --json lists them all)")
+    assert max(len(line) for line in r.stderr.splitlines()) < 200
+    data = json.loads(run(["check", "--json", str(p)]).stdout)
+    assert len(data["warnings"]) == 3000
+    assert data["warnings"][-1]["column"] == len("SYSTRANS: [] (") + 1 + 7 * 2999
+
+
 def test_stdin_and_echo():
     r = run(["check", "--echo", "-"], input=SPEC)
     assert r.exit_code == 0

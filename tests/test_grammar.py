@@ -311,6 +311,17 @@ def test_error_on_a_long_line_shows_the_part_around_the_column():
     assert src[caret.index("^"):].startswith("z'")
 
 
+def test_warnings_on_a_long_line_keep_an_excerpt_not_the_line():
+    # 80,000 warnings on a 1 MB line each holding the line ran out of memory.
+    body = " | ".join(["x'=9"] * 2000)
+    spec = parse_spec(f"SYS: x [0,3];\nSYSTRANS: [] ({body} | x'=0);\n", file="gen.spc")
+    assert len(spec.warnings) == 2000
+    assert all(len(w.excerpt) <= 106 for w in spec.warnings)
+    last = spec.warnings[-1].format().splitlines()
+    assert last[0].startswith(f"gen.spc:2:{len('SYSTRANS: [] (') + 1 + 7 * 1999}: warning:")
+    assert last[1][last[2].index("^"):].startswith("x'=9 | x'=0)")
+
+
 def test_error_line_is_counted_by_newlines_only():
     # A form feed is a blank to the parser, not a line break.
     text = "ENV: x;\f\nSYS: y;\nSYSINIT: q;\n"
