@@ -26,7 +26,7 @@ from gr1patch.solver.formats import (
 )
 from gr1patch.solver.patch import PatchError, patch as patch_strategy
 from gr1patch.solver.fixpoint import Stats
-from gr1patch.solver.synth import Unrealizable, synthesize
+from gr1patch.solver.synth import StrategyTooLarge, Unrealizable, synthesize
 from gr1patch.solver.verified import record, recorded
 from gr1patch.solver.verify import mark_initial, verify, verify_local
 
@@ -143,6 +143,9 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
                 result = synthesize(changed, init, stats=Stats(progress=progress)).strategy
         except Unrealizable:
             lost = True
+        except StrategyTooLarge as e:
+            click.echo(f"gr1patch: no patch: {failure}; --fallback: {e}", err=True)
+            return EXIT_NEGATIVE
         if lost:
             click.echo(f"gr1patch: no patch: {failure}; --fallback: the changed game is unrealizable, "
                        "so there is nothing to resynthesize", err=True)

@@ -9,7 +9,7 @@ import click
 
 from gr1patch.compiler.store import load_or_compile, store_dir
 from gr1patch.grammar.ast import InitMode
-from gr1patch.solver import Stats, Unrealizable, realizable as decide, synthesize
+from gr1patch.solver import DEFAULT_MAX_NODES, Stats, StrategyTooLarge, Unrealizable, realizable as decide, synthesize
 from gr1patch.solver.formats import WRITERS
 from gr1patch.solver.reachability import realizable_reach, synthesize_reach
 from gr1patch.solver.verified import record
@@ -21,6 +21,7 @@ from .common import (
     EXIT_UNREALIZABLE,
     Progress,
     bdd_option,
+    echo_warnings,
     game_kind_error,
     reorder_option,
     guarded,
@@ -46,6 +47,11 @@ check_option = click.option(
     help="Verify the strategy (as gr1patch verify does) before writing it; a later gr1patch patch of "
          "the file then need not check it again.",
 )
+max_nodes_option = click.option(
+    "--max-nodes", type=click.IntRange(min=0), default=DEFAULT_MAX_NODES, show_default=True, metavar="N",
+    help="Give up (exit 1) when the strategy automaton would have more than N nodes, before it eats the "
+         "machine's memory (a few free env variables make millions); 0: no bound.",
+)
 verbose_option = click.option(
     "-v", "--verbose", is_flag=True, help="Log fixpoint iterations, Pre calls and time per phase on stderr."
 )
@@ -68,8 +74,7 @@ def load_game(spec_path: str, init: InitMode, bdd: str | None, verbose: bool, re
         # A traceback holding BDDs can outlive their CUDD manager.
         del game
         raise error
-    for w in spec.warnings:
-        click.echo(w.format(), err=True)
+    echo_warnings(spec.warnings)
     t = time.perf_counter() - t0
     if hit:
         log(verbose, f"compiled game read from the store in {t:.3f} s ({game.backend}; {store_dir()})")
@@ -117,23 +122,25 @@ def realizable(spec_path: str, init: InitMode, bdd: str | None, verbose: bool) -
 @reorder_option
 @verbose_option
 @check_option
+@max_nodes_option
 @guarded
 def synth(spec_path: str, fmt: str, output: str | None, init: InitMode, bdd: str | None, verbose: bool,
-          check: bool) -> None:
+          check: bool, max_nodes: int) -> None:
     """Synthesize a winning strategy for SPEC, annotated with goal mode and reach annotation.
 
     Exit 0 with the strategy (JSON by default, like gr1c), 3 if SPEC is
-    unrealizable (the losing initial valuations are listed on stderr).
+    unrealizable (the losing initial valuations are listed on stderr), 1
+    if the strategy would have more than --max-nodes nodes.
     """
-    sys.exit(solve(spec_path, fmt, output, init, bdd, verbose, check=check))
+    sys.exit(solve(spec_path, fmt, output, init, bdd, verbose, check=check, max_nodes=max_nodes))
 
 
 def solve(spec_path: str, fmt: str | None, output: str | None, init: InitMode, bdd: str | None,
-          verbose: bool, reach: bool = False, check: bool = False) -> int:
+          verbose: bool, reach: bool = False, check: bool = False, max_nodes: int = 0) -> int:
     """``realizable`` (``fmt`` None), ``synth``, and with ``reach`` ``rg``:
     the exit code.  In its own frame so that no BDD outlives the command in
     a traceback (CUDD complains when its manager is collected before its
-    nodes)."""
+    nodes).  ``max_nodes``: the bound on the strategy's nodes, 0 none."""
     spec, game = load_game(spec_path, init, bdd, verbose, reach=reach)
     decide_game = realizable_reach if reach else decide
     synthesize_game = synthesize_reach if reach else synthesize
@@ -148,10 +155,15 @@ def solve(spec_path: str, fmt: str | None, output: str | None, init: InitMode, b
         try:
             with Progress() as progress:
                 stats = Stats(progress=progress)
-                synthesis = synthesize_game(game, init, stats=stats)
+                synthesis = synthesize_game(game, init, stats=stats, max_nodes=max_nodes or None)
         except Unrealizable as e:
             log(verbose, stats.summary())
             result = e.result
+        except StrategyTooLarge as e:
+            click.echo(f"gr1patch: error: {spec.file}: {e}.  {spec.file} is realizable "
+                       f"(gr1patch {'rg -r' if reach else 'realizable'} decides it without building the "
+                       f"strategy); --max-nodes {e.max_nodes * 10} or --max-nodes 0 lifts the bound.", err=True)
+            return EXIT_NEGATIVE
         else:
             result = synthesis.realizability
             phases = ", ".join(f"{k} {v:.3f} s" for k, v in synthesis.timings.items())

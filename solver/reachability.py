@@ -31,7 +31,7 @@ from gr1patch.grammar.ast import InitMode
 from .fixpoint import Stats, WinningSet, env_goals_or_true, pre, reach_iterates
 from .formats import GAME_REACHABILITY
 from .realizability import Realizability, realizable
-from .synth import SynthesisResult, Unrealizable, build_automaton, initial_states, ranking
+from .synth import DEFAULT_MAX_NODES, SynthesisResult, Unrealizable, build_automaton, initial_states, ranking
 
 ANNOTATION = (
     "gr1patch reach annotation of a reachability game (Definition 1 of Livingston et al., "
@@ -75,10 +75,11 @@ def synthesize_reach(
     init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
     stats: Stats | None = None,
     real: Realizability | None = None,
+    max_nodes: int | None = DEFAULT_MAX_NODES,
 ) -> SynthesisResult:
     """A winning strategy of the reachability game, goal nodes terminal;
-    raises Unrealizable.  ``real``: the verdict of ``realizable_reach``, if
-    already decided."""
+    raises Unrealizable, or StrategyTooLarge past ``max_nodes`` nodes.
+    ``real``: the verdict of ``realizable_reach``, if already decided."""
     stats = stats if stats is not None else Stats()
     rgame = reach_game(game)
     timings: dict[str, float] = {}
@@ -91,7 +92,8 @@ def synthesize_reach(
     t1 = time.perf_counter()
     ranks = [ranking(rgame, real.win.z, rgame.sys_goals[0], real.win.goals[0])]
     strategy = build_automaton(
-        rgame, ranks, initial_states(rgame, real, ranks[0]), reach=True, progress=stats.progress
+        rgame, ranks, initial_states(rgame, real, ranks[0], max_nodes), reach=True, progress=stats.progress,
+        max_nodes=max_nodes,
     )
     strategy.extra["init"] = real.init.value
     strategy.extra["game"] = GAME_REACHABILITY

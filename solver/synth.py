@@ -63,6 +63,23 @@ class Unrealizable(Exception):
         super().__init__("Unrealizable.")
 
 
+#: Default bound on the nodes of a synthesized strategy (``max_nodes``): a
+#: few free env variables make an automaton of millions of nodes, which
+#: takes gigabytes long before it is written, while realizability stays
+#: instant.  The largest strategies of the benchmarks have about 70,000.
+DEFAULT_MAX_NODES = 1_000_000
+
+
+class StrategyTooLarge(Exception):
+    """The strategy automaton would have more than ``max_nodes`` nodes;
+    raised before it is built when a count shows it (initial nodes, env
+    moves from one state), else as soon as the count passes the bound."""
+
+    def __init__(self, max_nodes: int, why: str):
+        self.max_nodes = max_nodes
+        super().__init__(f"the strategy automaton would have more than {max_nodes:,} nodes ({why})")
+
+
 @dataclass
 class Ranking:
     """Cumulative rank sets of one goal: ``upto[r]`` = states of rank <= r."""
@@ -134,9 +151,15 @@ def strategy_variables(game: Game) -> tuple[list, list]:
     return [decl(v) for v in game.env_vars], [decl(v) for v in game.sys_vars]
 
 
-def initial_states(game: Game, real: Realizability, rank0: Ranking) -> list[tuple[int, ...]]:
-    """The states of the initial nodes (mode 0), per the init interpretation."""
+def initial_states(game: Game, real: Realizability, rank0: Ranking,
+                   max_nodes: int | None = None) -> list[tuple[int, ...]]:
+    """The states of the initial nodes (mode 0), per the init
+    interpretation; ``StrategyTooLarge`` if they are more than ``max_nodes``."""
     bdd, z = game.bdd, real.win.z
+    if max_nodes is not None:
+        n = count_initial(game, real)
+        if n > max_nodes:
+            raise StrategyTooLarge(max_nodes, f"{n:,} initial nodes")
     if real.init == InitMode.ALL_ENV_EXIST_SYS_INIT:
         out = []
         for a in bdd.pick_iter(real.required, care_vars=game.x_bits):
@@ -153,13 +176,28 @@ def initial_states(game: Game, real: Realizability, rank0: Ranking) -> list[tupl
     return sorted(game.states(real.required))
 
 
+def count_initial(game: Game, real: Realizability) -> int:
+    """How many initial nodes ``initial_states`` makes (one per initial env
+    valuation under ALL_ENV_EXIST_SYS_INIT), counted without them."""
+    bdd = game.bdd
+    if real.init == InitMode.ALL_ENV_EXIST_SYS_INIT:
+        env = bdd.exist(game.y_bits, real.required & game.care)
+        return int(round(bdd.count(env, nvars=len(game.x_bits)))) if game.x_bits else int(env != bdd.false)
+    if real.init == InitMode.ONE_SIDE_INIT and one_side_mode(game) == "sys":
+        return 1
+    return game.count(real.required)
+
+
 def synthesize(
     game: Game,
     init: InitMode = InitMode.ALL_ENV_EXIST_SYS_INIT,
     stats: Stats | None = None,
     real: Realizability | None = None,
+    max_nodes: int | None = DEFAULT_MAX_NODES,
 ) -> SynthesisResult:
-    """A winning strategy automaton with reach annotation; raises Unrealizable."""
+    """A winning strategy automaton with reach annotation; raises
+    Unrealizable, or StrategyTooLarge past ``max_nodes`` nodes (None: no
+    bound)."""
     stats = stats if stats is not None else Stats()
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -171,7 +209,8 @@ def synthesize(
     t1 = time.perf_counter()
     z = real.win.z
     ranks = [ranking(game, z, g, it) for g, it in zip(game.sys_goals, real.win.goals)]
-    strategy = build_automaton(game, ranks, initial_states(game, real, ranks[0]), progress=stats.progress)
+    strategy = build_automaton(game, ranks, initial_states(game, real, ranks[0], max_nodes),
+                               progress=stats.progress, max_nodes=max_nodes)
     strategy.extra["init"] = real.init.value
     timings["automaton"] = time.perf_counter() - t1
     return SynthesisResult(strategy, real, stats, timings)
@@ -251,6 +290,7 @@ def build_automaton(
     initial: list[tuple[int, ...]],
     reach: bool = False,
     progress: Callable[[Callable[[], str]], None] | None = None,
+    max_nodes: int | None = None,
 ) -> Strategy:
     """Breadth-first construction from initial states (mode 0), least-rank moves.
 
@@ -262,7 +302,8 @@ def build_automaton(
     at once.  Deterministic: it depends only on the game and ``initial``.
     ``reach``: a reachability game (one goal), whose goal nodes end the
     play and get no successors.  ``progress`` (see ``Stats``) is called
-    every 64 nodes.
+    every 64 nodes.  ``max_nodes``: ``StrategyTooLarge`` as soon as a node
+    has more env moves, or the automaton more nodes.
     """
     bdd = game.bdd
     false = bdd.false
@@ -290,6 +331,8 @@ def build_automaton(
         i = ids.get(key)
         if i is None:
             i = len(strategy.nodes)
+            if max_nodes is not None and i >= max_nodes:
+                raise StrategyTooLarge(max_nodes, f"{i:,} made, {len(queue):,} of them still to expand")
             ids[key] = i
             primed = game.state_cube(state, primed=True)
             if classes is None:
@@ -329,6 +372,12 @@ def build_automaton(
             env_moves = env_cofactors.get(env_key)
             if env_moves is None:
                 env_moves = env_cofactors[env_key] = game.restrict(game.env_trans, assign)
+                if max_nodes is not None:
+                    n = int(round(bdd.count(env_moves, nvars=len(game.xp_bits))))
+                    if n > max_nodes:
+                        # (one successor per env move: enumerating them is the blow-up)
+                        at = ", ".join(f"{k}={v}" for k, v in zip(game.state_names(), node.state))
+                        raise StrategyTooLarge(max_nodes, f"the environment has {n:,} moves from {at}")
             if env_moves == false:
                 continue  # the environment has no legal move: no successors
             moves = env_moves & game.restrict(game.sys_trans, assign)

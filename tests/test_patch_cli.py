@@ -440,6 +440,19 @@ def test_fallback_resynthesizes_when_no_local_patch(nominal, tmp_path):
     assert data["verify"]["mode"] == "full" and data["verify"]["ok"] is True
 
 
+def test_fallback_whose_strategy_would_be_too_large_says_so(nominal, tmp_path, monkeypatch):
+    import gr1patch.cli.patch as patch_cli
+
+    real = patch_cli.synthesize
+    monkeypatch.setattr(patch_cli, "synthesize", lambda *a, **k: real(*a, **k, max_nodes=3))
+    out = tmp_path / "p.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", out, "--max-grow", "0", "--fallback"])
+    assert r.exit_code == 1, r.output
+    assert "--fallback: the strategy automaton would have more than 3 nodes" in r.output
+    assert "internal error" not in r.output
+    assert not out.exists()
+
+
 def test_fallback_with_an_unrealizable_changed_game(tmp_path):
     spec = write(tmp_path, "c.spc", CORRIDOR)
     a = synth(spec, tmp_path / "a.json")

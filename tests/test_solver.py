@@ -235,6 +235,49 @@ def test_cli_synth_unrealizable_writes_nothing(tmp_path):
     assert not out.exists()
 
 
+def _free_env(envinit: str) -> str:
+    names = " ".join(f"e{i}" for i in range(12))
+    return (f"ENV: {names};\nSYS: y;\nENVINIT: {envinit};\nENVGOAL: []<> e0;\n"
+            "SYSTRANS: [](y' <-> e0');\nSYSGOAL: []<> y;\n")
+
+
+@pytest.mark.parametrize("text, why", [
+    (_free_env(""), "(4,096 initial nodes)"),
+    (_free_env(" & ".join(f"!e{i}" for i in range(12))),
+     "(the environment has 4,096 moves from e0=0, e1=0, e2=0, e3=0, e4=0, e5=0, e6=0, e7=0, e8=0, e9=0, "
+     "e10=0, e11=0, y=1)"),
+    (COUNTER, "(5 made, "),
+])
+def test_cli_synth_refuses_a_strategy_over_max_nodes_before_building_it(tmp_path, text, why):
+    """Twelve free env variables: realizable at once, but 4,096 initial
+    nodes, or 4,096 successors of one node (24 such variables took 18 GB);
+    the refusal comes from counting, before the nodes are made."""
+    spec = tmp_path / "s.spc"
+    spec.write_text(text)
+    out = tmp_path / "s.json"
+    limit = "5" if text is COUNTER else "1000"
+    r = run(["synth", str(spec), "--max-nodes", limit, "-o", str(out)])
+    assert r.exit_code == 1, r.output
+    assert f"{spec}: the strategy automaton would have more than {int(limit):,} nodes {why}" in r.stderr
+    assert f"{spec} is realizable (gr1patch realizable decides it" in r.stderr
+    assert not out.exists()
+
+
+def test_cli_max_nodes_is_a_bound_not_a_guess(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    out = tmp_path / "s.json"
+    for limit in ("9", "0"):
+        r = run(["synth", str(spec), "--max-nodes", limit, "-o", str(out)])
+        assert r.exit_code == 0, r.output
+        assert len(json.loads(out.read_text())["nodes"]) == 9
+    assert run(["synth", str(spec), "--max-nodes", "-1"]).exit_code == 2
+    reach = tmp_path / "r.spc"
+    reach.write_text("SYS: y [0,4];\nSYSINIT: y=4;\nSYSGOAL: <> y=0;\n")
+    r = run(["rg", str(reach), "--max-nodes", "1"])
+    assert r.exit_code == 1 and "(gr1patch rg -r decides it" in r.stderr
+
+
 def test_cli_synth_verbose_logs_fixpoint_counters(tmp_path):
     spec = tmp_path / "c.spc"
     spec.write_text(COUNTER)
