@@ -50,35 +50,67 @@ def read_input(path: str) -> tuple[str, str]:
     return decode_text(Path(path).read_bytes(), path), path
 
 
-def write_output(text: str, path: str | None) -> None:
-    """Write ``text`` to ``path`` atomically (temp file + rename), or stdout."""
+def check_output_path(path: str | None) -> None:
+    """Raise InputError, naming ``path``, when ``write_output`` could not
+    write there: commands call it before their work, so that a typo in an
+    output path costs nothing and leaves nothing behind."""
     if path is None or path == "-":
-        click.echo(text, nl=not text.endswith("\n"))
         return
     target = Path(path)
-    if target.exists() and not target.is_file():
-        # A device or pipe (e.g. /dev/stdout): write through, never replace it.
-        with open(target, "w", encoding="utf-8") as f:
-            f.write(text)
-        return
+    if target.is_dir():
+        raise InputError("cannot write the output: it is a directory", path)
     directory = target.parent if str(target.parent) else Path(".")
     if not directory.is_dir():
         raise InputError(f"cannot write the output: directory {str(directory)!r} does not exist", path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=directory)
+
+
+def write_output(text: str | bytes, path: str | None) -> None:
+    """Write ``text`` to ``path`` atomically (temp file + rename), or stdout."""
+    write_outputs([(text, path)])
+
+
+def write_outputs(outputs: list[tuple[str | bytes, str | None]]) -> None:
+    """Write several outputs of one result, all or none: every path is
+    checked and every file written to a temp file before the first rename,
+    so that a failure leaves no output beside a missing one.  A path of
+    None or ``-`` is standard output, written last."""
+    for _, path in outputs:
+        check_output_path(path)
+    stdout = [data for data, path in outputs if path is None or path == "-"]
+    files = [(_bytes(data), Path(path)) for data, path in outputs if path is not None and path != "-"]
+    # A device or pipe (e.g. /dev/stdout) is written through, never replaced.
+    devices = [(data, target) for data, target in files if target.exists() and not target.is_file()]
+    regular = [(data, target) for data, target in files if not target.exists() or target.is_file()]
+    temps: list[tuple[str, Path]] = []
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        # mkstemp creates 0600; give the file the permissions open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, target)
+        for data, target in regular:
+            directory = target.parent if str(target.parent) else Path(".")
+            fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", dir=directory)
+            temps.append((tmp, target))
+            with os.fdopen(fd, "wb") as f:
+                f.write(data)
+            # mkstemp creates 0600; give the file the permissions open() would.
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
+        for tmp, target in temps:
+            os.replace(tmp, target)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        for tmp, _ in temps:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
         raise
+    for data, target in devices:
+        with open(target, "wb") as f:
+            f.write(data)
+    for data in stdout:
+        click.echo(data, nl=isinstance(data, str) and not data.endswith("\n"))
+
+
+def _bytes(data: str | bytes) -> bytes:
+    return data if isinstance(data, bytes) else data.encode("utf-8")
 
 
 class InitModeType(click.ParamType):

@@ -12,6 +12,7 @@ import click
 
 from gr1patch.grammar import parse_edc
 from gr1patch.grammar.ast import InitMode
+from gr1patch.grammar.errors import InputError
 from gr1patch.solver.annotate import AnnotationError, recompute_annotation
 from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.formats import (
@@ -25,6 +26,7 @@ from gr1patch.solver.formats import (
     read_strategy,
 )
 from gr1patch.solver.patch import PatchError, patch as patch_strategy
+from gr1patch.solver.reachability import is_reach_strategy
 from gr1patch.solver.fixpoint import Stats
 from gr1patch.solver.synth import Unrealizable, synthesize
 from gr1patch.solver.verified import record, recorded
@@ -35,12 +37,13 @@ from .common import (
     EXIT_NEGATIVE,
     Progress,
     bdd_option,
+    check_output_path,
     dot_diff,
     guarded,
     init_option,
     read_input,
     reorder_option,
-    write_output,
+    write_outputs,
 )
 from .synth import format_option, load_game, log, output_option, verbose_option
 from .verify import _aut_version
@@ -93,6 +96,8 @@ def patch(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: s
     if report_path is not None and output is not None and _same_file(report_path, output):
         raise click.BadParameter(f"{report_path} is also the output (-o): one would overwrite the other",
                                  param_hint="--report")
+    check_output_path(output)
+    check_output_path(report_path)
     code = _run(spec_path, strategy_path, edc_path, fmt, output, init, bdd, verbose, max_grow, report_path,
                 no_verify, verify_mode, fallback)
     if code:
@@ -109,6 +114,9 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
     spec, game = load_game(spec_path, init, bdd, verbose)
     text, name = read_input(strategy_path)
     strategy = read_strategy(text, name, spec)
+    if is_reach_strategy(strategy):
+        raise InputError("this is a reachability game's strategy (its JSON says so, as gr1patch rg "
+                         "writes it): patching reachability games is not supported", name)
     check_variables(strategy, spec, name)
     if text.strip() and detect_format(text) == "aut" and _aut_version(text) == 0:
         n = mark_initial(game, strategy)
@@ -208,10 +216,12 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         data = {"fallback": {"resynthesized": True, "nodes": fallback_nodes, "time": t_patch},
                 "timings": {"verify": t_verify, "command total": time.perf_counter() - t0}}
     data["verify"] = verification
-    if report_path is not None:
-        write_output(json.dumps(data, indent=2) + "\n", report_path)
     out = dot_diff(strategy, result, "the input strategy") if fmt == "dot" else WRITERS[fmt](result)
-    write_output(out, output)
+    # The report describes the written strategy: both or neither.
+    outputs = [(out, output)]
+    if report_path is not None:
+        outputs.append((json.dumps(data, indent=2) + "\n", report_path))
+    write_outputs(outputs)
     if outcome is not None and fmt in ("json", "aut"):
         record(changed, init, out)  # the next patch in a chain need not check it again
     return 0

@@ -262,6 +262,31 @@ def test_report_and_output_must_differ(nominal, tmp_path):
     assert "also the output" in r.output and not out.exists()
 
 
+@pytest.mark.parametrize("target", ["nodir/x.json", "isdir"])
+def test_no_report_when_the_output_cannot_be_written(nominal, tmp_path, target):
+    (tmp_path / "isdir").mkdir()
+    report = tmp_path / "r.json"
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", tmp_path / target, "--report", report])
+    assert r.exit_code == 2, r.output
+    assert f"{tmp_path / target}: error: cannot write the output" in r.output
+    assert not report.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["isdir"]
+
+
+def test_a_reachability_strategy_is_refused_as_such(tmp_path):
+    # No SYSGOAL: a GR(1) game and, for rg, "block the environment" -- the JSON says which.
+    spec = tmp_path / "blk.spc"
+    spec.write_text("ENV: x;\nSYS: y;\nSYSINIT: !y;\nENVTRANS: [] !y;\n")
+    (tmp_path / "blk.edc").write_text("0 0\nblocksys 1\n")
+    r = run(["rg", spec, "-o", tmp_path / "blk.json"])
+    assert r.exit_code == 0, r.output
+    r = run(["patch", spec, "-a", tmp_path / "blk.json", "-e", tmp_path / "blk.edc", "-o", tmp_path / "p.json"])
+    assert r.exit_code == 2, r.output
+    assert (f"{tmp_path / 'blk.json'}: error: this is a reachability game's strategy (its JSON says so, "
+            "as gr1patch rg writes it): patching reachability games is not supported") in r.output
+    assert "Definition 1" not in r.output and not (tmp_path / "p.json").exists()
+
+
 def test_gr1c_annotation_convention_is_recomputed(nominal, tmp_path):
     """A JSON marked as gr1c's: its modes/rgrad are ignored and recomputed."""
     s = strategy_of(nominal, SPEC.read_text())
