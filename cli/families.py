@@ -10,7 +10,7 @@ from gr1patch.grammar.errors import InputError
 from gr1patch.specs import families as fam
 from gr1patch.specs import gridworld as gw
 
-from .common import guarded, read_input, write_output
+from .common import check_output_path, guarded, read_input, write_output, write_outputs
 
 
 def _spc_target(output: str | None, default_name: str) -> str | None:
@@ -65,12 +65,13 @@ def gridworld_new(rows, cols, density, seed, check, max_tries, output) -> None:
         gw.check_parameters(rows, cols, density)
     except ValueError as e:
         raise click.UsageError(str(e))
+    target = _spc_target(output, "gridworld.spc")
+    check_output_path(target)
     checker = None if check else (lambda w: True)
     try:
         world = gw.gridworld(rows, cols, density, seed, is_realizable=checker, max_tries=max_tries)
     except RuntimeError as e:
         raise click.ClickException(str(e))
-    target = _spc_target(output, "gridworld.spc")
     write_output(gw.world_spec(world), target)
     if target is not None:
         click.echo(f"wrote {target}", err=True)
@@ -113,6 +114,15 @@ def gridworld_block(spec, strategy, seed, radius, output_dir, keep_realizable) -
     from gr1patch.grammar import parse_spec
     from gr1patch.solver.formats import read_strategy_file
 
+    stem = Path(spec).stem if spec != "-" else "gridworld"
+    out = Path(output_dir)
+    edc_path = out / f"{stem}-block.edc"
+    spc_path = out / f"{stem}-blocked.spc"
+    if out.exists() and not out.is_dir():
+        raise InputError("cannot write the output: not a directory", output_dir)
+    if out.is_dir():  # one still to be made holds neither file yet
+        check_output_path(str(edc_path))
+        check_output_path(str(spc_path))
     text, name = read_input(spec)
     parsed = parse_spec(text, name)
     world = gw.parse_world(text, name)
@@ -124,13 +134,9 @@ def gridworld_block(spec, strategy, seed, radius, output_dir, keep_realizable) -
         if e.file != "<strategy>":
             raise
         raise InputError(e.message, strategy) from None
-    stem = Path(name).stem if spec != "-" else "gridworld"
-    out = Path(output_dir)
     out.mkdir(parents=True, exist_ok=True)
-    edc_path = out / f"{stem}-block.edc"
-    spc_path = out / f"{stem}-blocked.spc"
-    write_output(result.edc_text, str(edc_path))
-    write_output(result.changed_spec_text, str(spc_path))
+    # The .edc is SPEC's change and the spec its result: both or neither.
+    write_outputs([(result.edc_text, str(edc_path)), (result.changed_spec_text, str(spc_path))])
     r, c = result.cell
     click.echo(f"blocked cell {r} {c}")
     click.echo(f"wrote {edc_path} and {spc_path}", err=True)

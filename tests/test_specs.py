@@ -433,6 +433,21 @@ def test_cli_block(tmp_path):
     assert r.exit_code == 2
 
 
+def test_cli_block_writes_both_files_or_neither(tmp_path):
+    from gr1patch.solver.formats import write_json
+
+    w = gw.gridworld(4, 20, 0.3, 7, is_realizable=ANY)
+    spc = tmp_path / "gw.spc"
+    spc.write_text(gw.world_spec(w))
+    (tmp_path / "s.json").write_text(write_json(fake_strategy(w, _some_path(w))))
+    out = tmp_path / "out"
+    (out / "gw-blocked.spc").mkdir(parents=True)  # the changed spec's name is taken
+    r = CliRunner().invoke(cli, ["gridworld", "block", str(spc), str(tmp_path / "s.json"), "-o", str(out)])
+    assert r.exit_code == 2, r.output
+    assert f"{out / 'gw-blocked.spc'}: error: cannot write the output: it is a directory" in r.output
+    assert [p.name for p in out.iterdir()] == ["gw-blocked.spc"]
+
+
 def test_cli_block_names_the_strategy_file(tmp_path):
     """A strategy with no cell to block: the message names its file."""
     from gr1patch.solver.formats import write_json
