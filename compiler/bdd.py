@@ -10,7 +10,18 @@ from __future__ import annotations
 import os
 from typing import Any
 
+from gr1patch.grammar.errors import InputError
+
 BACKENDS = ("cudd", "autoref")
+
+
+class SettingError(InputError, ValueError):
+    """A bad value of ``GR1PATCH_BDD`` or ``GR1PATCH_REORDER``: bad input
+    (exit 2 in the CLI), and a ValueError for the library's callers."""
+
+    def __init__(self, message: str):
+        # Not about a file: the diagnostic reads "gr1patch: error: ...".
+        super().__init__(message, "gr1patch")
 
 
 def default_backend() -> str:
@@ -18,7 +29,7 @@ def default_backend() -> str:
     env = os.environ.get("GR1PATCH_BDD", "").strip().lower()
     if env:
         if env not in BACKENDS:
-            raise ValueError(
+            raise SettingError(
                 f"GR1PATCH_BDD={env!r} is not a BDD backend; expected one of {', '.join(BACKENDS)}"
             )
         return env
@@ -36,11 +47,19 @@ def default_reorder() -> bool | None:
     """``GR1PATCH_REORDER`` (auto, on, off) as compile_spec's ``reorder``; auto is None."""
     text = os.environ.get("GR1PATCH_REORDER", "auto").strip().lower() or "auto"
     if text not in REORDER_CHOICES:
-        raise ValueError(
+        raise SettingError(
             f"GR1PATCH_REORDER={text!r} is not a reordering choice; expected one of "
             + ", ".join(REORDER_CHOICES)
         )
     return REORDER_CHOICES[text]
+
+
+def check_settings() -> None:
+    """Raise SettingError for a bad ``GR1PATCH_BDD`` or ``GR1PATCH_REORDER``
+    now: a benchmark records a failed trial and goes on, so it would
+    otherwise fail every trial instead of refusing to start."""
+    default_backend()
+    default_reorder()
 
 
 #: A new dd.cudd manager with dd's defaults takes 6-7 ms, as much as

@@ -321,6 +321,25 @@ def test_cli_bad_reorder_environment_is_exit_2(tmp_path, monkeypatch):
     assert "auto" in r.output
 
 
+@pytest.mark.parametrize("name, message", [
+    ("GR1PATCH_BDD", "GR1PATCH_BDD='bogus' is not a BDD backend; expected one of cudd, autoref"),
+    ("GR1PATCH_REORDER", "GR1PATCH_REORDER='bogus' is not a reordering choice; expected one of auto, on, off"),
+])
+def test_a_bad_bdd_setting_is_bad_input_in_commands_without_the_option(tmp_path, monkeypatch, name, message):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    r = run(["synth", str(spec), "-t", "aut", "-o", str(tmp_path / "c.aut")])
+    assert r.exit_code == 0, r.output
+    monkeypatch.setenv("GR1PATCH_CACHE", "off")
+    monkeypatch.setenv(name, "bogus")
+    for args in (["gridworld", "new", "-o", str(tmp_path / "w.spc")],
+                 ["convert", str(tmp_path / "c.aut"), "--spec", str(spec), "--recompute-annotation",
+                  "-o", str(tmp_path / "c.json")]):
+        r = run(args)
+        assert (r.exit_code, r.output) == (2, f"gr1patch: error: {message}\n"), args
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.aut", "c.spc"]
+
+
 def test_cli_output_into_missing_directory_is_exit_2(tmp_path):
     spec = tmp_path / "c.spc"
     spec.write_text(COUNTER)
