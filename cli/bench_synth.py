@@ -6,15 +6,22 @@ A subcommand of the ``bench`` group (``cli/bench.py``), registered in
 
 from __future__ import annotations
 
+import io
 import platform
 from pathlib import Path
 
 import click
 
+from gr1patch.compiler.bdd import check_settings
+
+from .common import check_output_path, guarded, write_output
+
 
 @click.command("synth")
 @click.option("--limit", type=click.FloatRange(min=0.1), default=60.0, show_default=True, metavar="SECONDS",
-              help="Per instance; a family stops at its first instance over it (and a run is killed there).")
+              help="Wall time of each instance's process, its start-up included (Python and imports: "
+                   "about 0.3 s); the process is killed there, and a family stops at its first instance "
+                   "over it.")
 @click.option("--csv", "csv_path", default=None, metavar="FILE", help="Also write one row per instance.")
 @click.option("--families", default="arbiter,lift", show_default=True, metavar="F,...",
               help="Spec families to run for N = 4..MAX_N ('' for none).")
@@ -23,6 +30,7 @@ import click
               help="gr1c corpus directory [default: ../shared/corpus/gr1c beside the checkout]; "
                    "'none' to skip it.")
 @click.option("--verify", "verify_strategy", is_flag=True, help="Also verify every strategy (not timed).")
+@guarded
 def synth(limit: float, csv_path: str | None, families: str, max_n: int, corpus: str | None,
           verify_strategy: bool) -> None:
     """Realizability and synthesis time, strategy nodes and peak memory per instance.
@@ -45,6 +53,8 @@ def synth(limit: float, csv_path: str | None, families: str, max_n: int, corpus:
         where = Path(corpus)
         if not where.is_dir():
             raise click.BadParameter(f"{corpus}: not a directory", param_hint="--corpus")
+    check_settings()  # else every instance's process fails on it
+    check_output_path(csv_path)
     if where is None:
         click.echo("bench synth: no corpus (skipped)", err=True)
 
@@ -56,5 +66,7 @@ def synth(limit: float, csv_path: str | None, families: str, max_n: int, corpus:
                f"limit {limit:g} s")
     click.echo(bs.format_table(rows), nl=False)
     if csv_path is not None:
-        bs.write_csv(rows, csv_path)
+        table = io.StringIO()
+        bs.write_csv(rows, table)
+        write_output(table.getvalue(), csv_path)
         click.echo(f"CSV: {csv_path} ({len(rows)} rows)")

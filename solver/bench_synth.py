@@ -25,7 +25,9 @@ import sys
 import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
-from typing import Callable, Iterable, Optional
+from typing import Callable, Iterable, Optional, TextIO
+
+from gr1patch.grammar.errors import InputError
 
 FAMILIES = ("arbiter", "lift")
 MIN_N = 4
@@ -148,8 +150,10 @@ def _child(argv: list[str]) -> int:
     try:
         row = measure(kind, arg, verify_strategy, partial=emit)
     except Exception as e:  # reported as a row, never a traceback
+        # An input error says what and where itself; anything else needs its kind.
+        note = e.format() if isinstance(e, InputError) else f"{type(e).__name__}: {e}"
         row = {"instance": arg if kind == "file" else f"{kind}({arg})", "verdict": "error",
-               "note": f"{type(e).__name__}: {e}"[:200]}
+               "note": note[:200]}
     emit(row)
     return 0
 
@@ -237,6 +241,8 @@ def _cell(row: Row, col: str) -> str:
         return f"{v:.1f}" if col in ("peak_mib", "cpu_s") else f"{v:.3f}"
     if isinstance(v, int):
         return f"{v:,}"
+    if col == "note":  # a spec error's source line and caret are for the CSV: one line per instance
+        return v.split("\n", 1)[0]
     return str(v)
 
 
@@ -257,12 +263,12 @@ def format_table(rows: list[Row]) -> str:
     return "\n".join(out) + "\n"
 
 
-def write_csv(rows: list[Row], path: str) -> None:
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if v is None else v) for k, v in asdict(r).items()})
+def write_csv(rows: list[Row], f: TextIO) -> None:
+    """One row per instance into the text file ``f`` (opened with ``newline=""``)."""
+    w = csv.DictWriter(f, fieldnames=COLUMNS)
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if v is None else v) for k, v in asdict(r).items()})
 
 
 if __name__ == "__main__":

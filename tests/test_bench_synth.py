@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import csv
 
+import pytest
+
 from click.testing import CliRunner
 
 from gr1patch.cli.main import cli
@@ -52,3 +54,47 @@ def test_a_reachability_game_is_measured_as_rg_solves_it(tmp_path):
     spec.write_text("ENV: x;\nSYS: y;\nSYSINIT: !y;\nSYSGOAL: <>y;\n")
     row = bench_synth.measure("file", str(spec), verify_strategy=True)
     assert (row["verdict"], row["note"], row["nodes"], row["verified"]) == ("realizable", "rg", 4, "yes")
+
+
+def test_a_spec_error_is_one_line_of_the_table(tmp_path):
+    corpus = tmp_path / "corp"
+    corpus.mkdir()
+    (corpus / "e1.spc").write_text("ENV: x;\nSYS: y;\nSYSTRANS: [] (y & );\n")
+    out_csv = tmp_path / "synth.csv"
+    r = CliRunner().invoke(cli, ["bench", "synth", "--families", "", "--corpus", str(corpus),
+                                 "--csv", str(out_csv)])
+    assert r.exit_code == 0, r.output
+    table = r.stdout.splitlines()
+    header = next(k for k, line in enumerate(table) if line.startswith("instance"))
+    row, = table[header + 2:header + 3]
+    assert row.startswith("e1.spc") and row.endswith("e1.spc:3:19: error: expected a formula, found ')'")
+    assert table[header + 3:] == [f"CSV: {out_csv} (1 rows)"]
+    assert "SpecError" not in r.stdout
+    with open(out_csv) as f:
+        note = next(csv.DictReader(f))["note"]
+    assert note.splitlines()[1:] == ["  SYSTRANS: [] (y & );", "                    ^"]
+
+
+@pytest.mark.parametrize("target", ["nodir/x.csv", "isdir"])
+def test_an_unwritable_csv_is_refused_before_the_run(tmp_path, target):
+    (tmp_path / "isdir").mkdir()
+    r = CliRunner().invoke(cli, ["bench", "synth", "--families", "arbiter", "--max-n", "4", "--corpus", "none",
+                                 "--csv", str(tmp_path / target)])
+    assert r.exit_code == 2, r.output
+    assert f"{tmp_path / target}: error: cannot write the output" in r.output
+    assert "arbiter(4)" not in r.output and "internal error" not in r.output
+
+
+@pytest.mark.parametrize("name, value", [("GR1PATCH_BDD", "bogus"), ("GR1PATCH_REORDER", "bogus")])
+def test_a_bad_bdd_setting_is_refused_before_the_run(monkeypatch, name, value):
+    monkeypatch.setenv(name, value)
+    r = CliRunner().invoke(cli, ["bench", "synth", "--families", "arbiter", "--max-n", "4", "--corpus", "none"])
+    assert r.exit_code == 2, r.output
+    assert r.output.startswith(f"gr1patch: error: {name}='bogus' is not")
+    assert "arbiter(4)" not in r.output
+
+
+def test_help_says_the_limit_is_the_whole_process(tmp_path):
+    r = CliRunner().invoke(cli, ["bench", "synth", "--help"])
+    assert r.exit_code == 0
+    assert "start-up included" in " ".join(r.output.split())
