@@ -51,7 +51,7 @@ from gr1patch.compiler.cache import compile_text, forget
 from gr1patch.compiler.store import load_or_compile
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.grammar.errors import InputError
-from gr1patch.specs.gridworld import block, gridworld, solver_realizable, world_spec
+from gr1patch.specs.gridworld import block, check_parameters, gridworld, solver_realizable, world_spec
 
 from .patch import PatchError, patch
 from .synth import Unrealizable, synthesize
@@ -87,8 +87,10 @@ def parse_config(text: str) -> Config:
         cfg = Config(int(r), int(c), float(dens))
     except ValueError:
         raise ValueError(f"configuration {text!r}: expected ROWSxCOLS:DENSITY, e.g. 4x20:0.3") from None
-    if cfg.rows < 1 or cfg.cols < 1 or not 0 <= cfg.density < 1:
-        raise ValueError(f"configuration {text!r}: rows and cols must be >= 1 and density in [0, 1)")
+    try:
+        check_parameters(cfg.rows, cfg.cols, cfg.density)
+    except ValueError as e:  # as gridworld new says it, before any trial is run
+        raise ValueError(f"configuration {text!r}: {e}") from None
     return cfg
 
 
@@ -537,11 +539,13 @@ def write_csv(results: list[Trial], path_or_file) -> None:
             rows(f)
 
 
-def plot(results: list[Trial], path: str) -> None:
+def plot(results: list[Trial], target, format: Optional[str] = None) -> None:
     """Figure 2: global vs patch time per trial (cold), log-log, unity line
     dashed.  Filled markers: the patch with the nominal compile reused
     (``patch_cached``); hollow: parsing and compiling the spec again
-    (``patch_cold``).  Raises ImportError without matplotlib."""
+    (``patch_cold``).  ``target``: a path or a binary file; ``format`` as
+    matplotlib's ``savefig`` takes it.  Raises ImportError without
+    matplotlib."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -574,7 +578,8 @@ def plot(results: list[Trial], path: str) -> None:
     ax.set_xlabel("global resynthesis time (s)")
     ax.set_ylabel("patch time (s)")
     ax.set_title("Patch vs global resynthesis of the changed spec (cold)", fontsize=10)
-    ax.legend(fontsize=6, loc="upper left")
+    if ok:  # with no trial to draw, matplotlib warns of a legend without entries
+        ax.legend(fontsize=6, loc="upper left")
     fig.tight_layout()
-    fig.savefig(path, dpi=150)
+    fig.savefig(target, dpi=150, format=format)
     plt.close(fig)

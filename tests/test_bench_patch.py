@@ -33,3 +33,22 @@ def test_runs_take_turns_and_never_share_a_game(monkeypatch):
     sizes = [n for n, _ in seen]  # each block twice: check off, check on
     assert sizes[0] == sizes[1] != sizes[2] == sizes[3] and sizes[:4] == sizes[4:]  # 8, 8, 12, 12, 8, ...
     assert len({id(g) for _, g in seen}) == len(seen)
+
+
+def test_sizes_say_what_is_expected():
+    def invoke(sizes):
+        return CliRunner().invoke(cli, ["bench", "patch-scaling", "--sizes", sizes, "--runs", "1", "--blocks", "1"])
+
+    res = invoke("")
+    assert res.exit_code == 2 and "'': no size given; expected sizes like 32,256" in res.output
+    res = invoke("4,32")
+    assert res.exit_code == 2 and "'4,32': every size must be >= 8, found 4" in res.output
+    help_text = " ".join(CliRunner().invoke(cli, ["bench", "patch-scaling", "--help"]).output.split())
+    assert "each N >= 8" in help_text
+
+
+def test_the_bench_group_names_its_three_benchmarks():
+    text = " ".join(CliRunner().invoke(cli, ["bench", "--help"]).output.split())
+    assert "(table1), patch cost vs world size (patch-scaling), synthesis times (synth)" in text
+    text = " ".join(CliRunner().invoke(cli, ["--help"]).output.split())
+    assert "bench Benchmarks: table1 (the paper's Table I), patch-scaling, synth." in text

@@ -120,3 +120,47 @@ def test_timed_patches_never_reuse_an_earlier_runs_memos(monkeypatch):
         t1._cached_patch(text, b.edc_text, nominal)
         t1._timed_on(game, lambda g: t1.patch(g, nominal, t1.parse_edc(b.edc_text, spec, "<e>"), check=False))
     assert len({id(g) for g in patched}) == 4
+
+
+@pytest.mark.parametrize("option, target", [("--csv", "nodir/t.csv"), ("--csv", "isdir"),
+                                            ("--plot", "nodir/f.png"), ("--plot", "isdir")])
+def test_an_unwritable_output_is_refused_before_any_trial(tmp_path, option, target):
+    pytest.importorskip("matplotlib")
+    (tmp_path / "isdir").mkdir()
+    res = invoke("--trials", "1", "--configs", "4x20:0.3", option, str(tmp_path / target))
+    assert res.exit_code == 2, res.output
+    assert f"{tmp_path / target}: error: cannot write the output" in res.output
+    assert "Table I" not in res.output and "trials" not in res.output
+
+
+def test_a_plot_format_matplotlib_cannot_draw_is_refused_before_any_trial(tmp_path):
+    pytest.importorskip("matplotlib")
+    res = invoke("--trials", "1", "--configs", "4x20:0.3", "--plot", str(tmp_path / "f.xyz"))
+    assert res.exit_code == 2, res.output
+    assert "matplotlib cannot draw a .xyz file" in res.output and "Table I" not in res.output
+
+
+def test_csv_and_plot_are_written_together(tmp_path):
+    pytest.importorskip("matplotlib")
+    res = invoke("--trials", "1", "--configs", "4x20:0.3", "--csv", str(tmp_path / "t.csv"),
+                 "--plot", str(tmp_path / "f.png"))
+    assert res.exit_code == 0, res.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f.png", "t.csv"]
+    assert (tmp_path / "f.png").read_bytes().startswith(b"\x89PNG")
+
+
+@pytest.mark.parametrize("config, free", [("1x1:0.0", 1), ("2x2:0.3", 3)])
+def test_a_configuration_too_small_for_a_world_is_a_usage_error(config, free):
+    res = invoke("--trials", "1", "--configs", config)
+    assert res.exit_code == 2, res.output
+    assert f"configuration {config!r}: a " in res.output
+    assert f"has {free} free cell(s); at least 4 are needed" in res.output
+    assert "Failures" not in res.output
+
+
+def test_a_bad_bdd_setting_is_refused_before_any_trial(monkeypatch):
+    monkeypatch.setenv("GR1PATCH_BDD", "bogus")
+    res = invoke("--trials", "1", "--configs", "4x20:0.3")
+    assert res.exit_code == 2, res.output
+    assert res.output == ("gr1patch: error: GR1PATCH_BDD='bogus' is not a BDD backend; "
+                          "expected one of cudd, autoref\n")
