@@ -149,3 +149,27 @@ def test_an_internal_error_is_a_message_not_a_traceback(monkeypatch, capsys, tmp
     monkeypatch.setenv("GR1PATCH_TRACEBACK", "1")
     with pytest.raises(KeyError):
         _main_exit(monkeypatch, ["check", str(spec)])
+
+
+def _commands(group, prefix=()):
+    for name, command in group.commands.items():
+        if hasattr(command, "commands"):
+            yield from _commands(command, (*prefix, name))
+        else:
+            yield " ".join((*prefix, name)), command
+
+
+def test_the_readme_names_the_commands_that_take_bdd_and_reorder():
+    import re
+    from pathlib import Path
+
+    from gr1patch.cli.main import cli
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    bullet = " ".join(readme.split("- **BDDs**: ", 1)[1].split("\n- ", 1)[0].split())
+    named = set(re.findall(r"`--bdd cudd\|autoref` on (.*?);", bullet)[0].replace(" and ", ", ").split(", "))
+    for option in ("--bdd", "--reorder"):
+        taking = {f"`{name}`" for name, command in _commands(cli)
+                  if any(option in p.opts for p in command.params)}
+        assert taking == named, option
+    assert "on every command;" not in bullet and "`--reorder auto|on|off` is on the same five commands" in bullet
