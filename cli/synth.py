@@ -21,6 +21,7 @@ from .common import (
     EXIT_UNREALIZABLE,
     Progress,
     bdd_option,
+    check_output_path,
     echo_warnings,
     game_kind_error,
     reorder_option,
@@ -141,6 +142,7 @@ def solve(spec_path: str, fmt: str | None, output: str | None, init: InitMode, b
     the exit code.  In its own frame so that no BDD outlives the command in
     a traceback (CUDD complains when its manager is collected before its
     nodes).  ``max_nodes``: the bound on the strategy's nodes, 0 none."""
+    check_output_path(output)
     spec, game = load_game(spec_path, init, bdd, verbose, reach=reach)
     decide_game = realizable_reach if reach else decide
     synthesize_game = synthesize_reach if reach else synthesize

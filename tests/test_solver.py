@@ -430,6 +430,10 @@ def test_cli_output_into_missing_directory_is_exit_2(tmp_path):
     r = run(["synth", str(spec), "-o", str(tmp_path / "no" / "s.json")])
     assert r.exit_code == 2
     assert "does not exist" in r.output
+    # checked before the work: an unrealizable spec is still exit 2 here
+    spec.write_text("SYS: y;\nSYSINIT: y;\nSYSTRANS: [](!y');\nSYSGOAL: []<>y;")
+    r = run(["synth", str(spec), "-o", str(tmp_path / "no" / "s.json")])
+    assert r.exit_code == 2 and "does not exist" in r.output
 
 
 # x must reach 0 on a line 0..7; the environment may hold the system still
