@@ -12,6 +12,7 @@ from gr1patch.grammar import parse_spec_file
 from gr1patch.grammar.errors import InputError
 from gr1patch.solver.annotate import AnnotationError, recompute_annotation
 from gr1patch.solver.formats import WRITERS, check_variables, detect_format, not_a_strategy, read_strategy
+from gr1patch.solver.reachability import is_reach_strategy
 from gr1patch.solver.verify import mark_initial, verify
 
 from .common import EXIT_NEGATIVE, dot_diff, guarded, read_input, write_output
@@ -70,6 +71,9 @@ def convert(strategy: str, fmt: str, output: str | None, spec_path: str | None, 
         )
     result = read_strategy(text, name, spec)
     v0 = text.strip() != "" and detect_format(text) == "aut" and _aut_version(text) == 0
+    if recompute and is_reach_strategy(result):
+        raise InputError("--recompute-annotation is for GR(1) strategies; this is a reachability game's "
+                         "strategy (its JSON says so, as gr1patch rg writes it), annotated already", name)
     if recompute:
         result = _recompute(result, spec, name, v0)
         if result is None:

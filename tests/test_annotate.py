@@ -175,3 +175,20 @@ def test_convert_recompute_needs_the_spec(tmp_path):
     assert convert(STRATEGIES / "counter_ours.aut", "--spec", STRATEGIES / "counter.spc", "-o", g).exit_code == 0
     r = convert(g, "--recompute-annotation")
     assert r.exit_code == 2 and "--spec" in r.output
+
+
+def test_convert_recompute_refuses_a_reachability_strategy(tmp_path):
+    """No SYSGOAL: a GR(1) game to synth, a "block the environment" game to
+    rg; the JSON rg wrote says which, and its annotation is rg's."""
+    from click.testing import CliRunner
+
+    from gr1patch.cli.main import cli
+
+    spec = tmp_path / "b.spc"
+    spec.write_text("ENV: e;\nSYS: s;\nENVTRANS: [](!s);\n")
+    rg = tmp_path / "rg.json"
+    assert CliRunner().invoke(cli, ["rg", str(spec), "-o", str(rg)]).exit_code == 0
+    out = tmp_path / "c.json"
+    r = convert(rg, "--spec", spec, "--recompute-annotation", "-o", out)
+    assert r.exit_code == 2, r.output
+    assert "reachability game's strategy" in r.output and not out.exists()
