@@ -459,35 +459,46 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         line = text.count("\n", 0, m.start()) + 1
         return line, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
 
-    def err(msg: str, node_id: str | None = None, occurrence: int = 1):
-        line, col = locate(node_id, occurrence)
+    def at_key(key: str) -> tuple[int, int]:
+        """Line and column of the first ``"key":`` (a top-level key's place
+        in any file gr1c or gr1patch writes: none of them repeats it inside)."""
+        m = re.search(re.escape(json.dumps(key)) + r"\s*:", text)
+        if m is None:
+            return 0, 0
+        return text.count("\n", 0, m.start()) + 1, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+
+    def err(msg: str, node_id: str | None = None, occurrence: int = 1, key: str | None = None):
+        line, col = at_key(key) if key is not None else locate(node_id, occurrence)
         raise InputError(msg, file, line, col, text if line else None)
 
     if not isinstance(data, dict):
-        err(f"expected a JSON object at the top level, found {type(data).__name__}")
+        start = len(text) - len(text.lstrip())
+        line = text.count("\n", 0, start) + 1
+        raise InputError(f"expected a JSON object at the top level, found {type(data).__name__}", file,
+                         line, start - (text.rfind("\n", 0, start) + 1) + 1, text)
     for key in ("version", "ENV", "SYS", "nodes"):
         if key not in data:
             err(f'missing key "{key}" in the top-level object '
                 '(expected "version", "ENV", "SYS", "nodes")')
     if _duplicates(data):
-        err(f'duplicate top-level key "{_duplicates(data)[0]}"')
+        err(f'duplicate top-level key "{_duplicates(data)[0]}"', key=_duplicates(data)[0])
     if data["version"] != 1:
-        err(f"unsupported strategy version {_show(data['version'])}, expected 1")
+        err(f"unsupported strategy version {_show(data['version'])}, expected 1", key="version")
 
     names: set[str] = set()
     decls: dict[str, list[VarDecl]] = {}
     for side in ("ENV", "SYS"):
         lst = data[side]
         if not isinstance(lst, list):
-            err(f"{side}: expected a list of {{name: domain}} objects, found {_show(lst)}")
+            err(f"{side}: expected a list of {{name: domain}} objects, found {_show(lst)}", key=side)
         out: list[VarDecl] = []
         for k, item in enumerate(lst):
             where = f"{side}[{k}]"
             if not isinstance(item, dict) or len(item) != 1:
-                err(f'{where}: expected one {{"name": domain}} object, found {_show(item)}')
+                err(f'{where}: expected one {{"name": domain}} object, found {_show(item)}', key=side)
             (name, dom), = item.items()
             if name in names:
-                err(f'{where}: variable "{name}" declared twice')
+                err(f'{where}: variable "{name}" declared twice', key=side)
             names.add(name)
             if dom == "boolean":
                 out.append((name, None))
@@ -496,13 +507,13 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
                 out.append((name, (dom[0], dom[1])))
             else:
                 err(f'{where}: domain of "{name}" must be "boolean" or [low, high] '
-                    f"with integers low <= high, found {_show(dom)}")
+                    f"with integers low <= high, found {_show(dom)}", key=side)
         decls[side] = out
     variables = decls["ENV"] + decls["SYS"]
 
     nodes_obj = data["nodes"]
     if not isinstance(nodes_obj, dict):
-        err(f"nodes: expected an object mapping node ids to nodes, found {_show(nodes_obj)}")
+        err(f"nodes: expected an object mapping node ids to nodes, found {_show(nodes_obj)}", key="nodes")
     if _duplicates(nodes_obj):
         dup = _duplicates(nodes_obj)[0]
         err(f'nodes: duplicate node id "{dup}"', dup, occurrence=2)

@@ -368,11 +368,23 @@ def test_json_duplicate_key_in_a_node():
     assert e.line == 8
 
 
+def _key_place(text: str, key: str) -> tuple[int, int]:
+    before = text[:text.index(key)]
+    return before.count("\n") + 1, len(before) - (before.rfind("\n") + 1) + 1
+
+
 def test_json_bad_version_and_shape():
-    raises(good_json().replace('"version": 1', '"version": 2'), "unsupported strategy version 2")
-    raises("[1, 2]", "expected a JSON object at the top level")
-    raises(good_json().replace('{"X_0_c": [0, 17]}', '{"X_0_c": [5, 2]}'),
-           'ENV[1]: domain of "X_0_c" must be "boolean" or [low, high]')
+    # Each names the line and column of the top-level key it is about.
+    text = good_json()
+    e = raises(text.replace('"version": 1', '"version": 2'), "unsupported strategy version 2")
+    assert (e.line, e.column) == _key_place(text, '"version"')
+    e = raises("\n  [1, 2]", "expected a JSON object at the top level")
+    assert (e.line, e.column) == (2, 3)
+    e = raises(text.replace('{"X_0_c": [0, 17]}', '{"X_0_c": [5, 2]}'),
+               'ENV[1]: domain of "X_0_c" must be "boolean" or [low, high]')
+    assert (e.line, e.column) == _key_place(text, '"ENV"')
+    e = raises(text.replace('"nodes": {', '"nodes": [], "x": {'), "nodes: expected an object")
+    assert (e.line, e.column) == _key_place(text, '"nodes"')
     raises(good_json().replace('{"Y_c": [0, 4]}', '{"x": [0, 4]}'),
            'SYS[1]: variable "x" declared twice')
     raises(good_json().replace('{"y": "boolean"}', '{"y": "boolean", "z": "boolean"}'),
