@@ -98,7 +98,9 @@ def _check(spec_path: str, strategy_path: str, init, annotation: bool, reach: bo
     elif annotation and not is_aut and annotation_convention(strategy) == ANNOTATION_GR1C:
         # gr1c's files are to work unchanged; their mode/rgrad mean something
         # else, and the objective is checked on the graph whatever they say.
-        skipped = ("the strategy is gr1c's (its JSON says so), whose mode/rgrad follow another "
+        why = ("its JSON says so" if "producer" in strategy.extra
+               else "its JSON has no gr1patch metadata in \"extra\"")
+        skipped = (f"the strategy is read as gr1c's ({why}), whose mode/rgrad follow another "
                    "convention: Definition 1 not checked, the rest is (gr1patch patch recomputes "
                    "an annotation)")
     if skipped is not None:

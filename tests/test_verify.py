@@ -483,9 +483,17 @@ def test_gr1c_json_is_checked_without_definition_1_by_default(tmp_path):
     annotation (another convention) is not held against Definition 1."""
     r = run("verify", str(HERE / "counter.spc"), str(_as_gr1c_json("counter_gr1c.aut", tmp_path)))
     assert r.exit_code == 0, r.output
-    assert "gr1c's (its JSON says so)" in r.output
+    assert "read as gr1c's (its JSON says so)" in r.output
     r = run("verify", str(HERE / "counter.spc"), str(_as_gr1c_json("counter_gr1c_stuck.aut", tmp_path)))
     assert r.exit_code == 1 and "objective" in r.output
+    # Without its "gr1c" key the file still reads as gr1c's, and the note says why.
+    bare = tmp_path / "bare.json"
+    data = json.loads(_as_gr1c_json("counter_gr1c.aut", tmp_path).read_text())
+    del data["gr1c"], data["extra"]
+    bare.write_text(json.dumps(data))
+    r = run("verify", str(HERE / "counter.spc"), str(bare))
+    assert r.exit_code == 0, r.output
+    assert "read as gr1c's (its JSON has no gr1patch metadata in \"extra\")" in r.output
 
 
 def test_empty_sysgoal_failure_points_at_reach(tmp_path):
