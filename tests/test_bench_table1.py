@@ -125,7 +125,8 @@ def test_timed_patches_never_reuse_an_earlier_runs_memos(monkeypatch):
 @pytest.mark.parametrize("option, target", [("--csv", "nodir/t.csv"), ("--csv", "isdir"),
                                             ("--plot", "nodir/f.png"), ("--plot", "isdir")])
 def test_an_unwritable_output_is_refused_before_any_trial(tmp_path, option, target):
-    pytest.importorskip("matplotlib")
+    if option == "--plot":
+        pytest.importorskip("matplotlib")
     (tmp_path / "isdir").mkdir()
     res = invoke("--trials", "1", "--configs", "4x20:0.3", option, str(tmp_path / target))
     assert res.exit_code == 2, res.output
