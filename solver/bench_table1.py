@@ -7,28 +7,36 @@ two ways to a strategy for the changed spec, each timed in-process with
 ``time.perf_counter`` (median of ``repeat`` runs):
 
 - **global**: ``parse_spec(changed) + compile_spec + synthesize``;
-- **patch**: ``parse_spec(original) + compile_spec + parse_edc + patch``;
-- **patch cached**: the same, but the original's compiled game comes from
+- **patch**: ``parse_spec(original) + compile_spec + parse_edc + patch``
+  (with the patch's check of its result, see below);
+- **patch cached**: the original's compiled game comes from
   ``compiler.cache.compile_text``, filled by the nominal synthesis (the
-  product path: patch right after synth in one process),
-  (``check=False``; the nominal strategy is the in-memory one).  Each run
-  is the first patch on a freshly compiled and synthesized game, so no
-  run profits from the memos an earlier patch left on it;
-- **patch stored**: the same, but the compiled game is read from the
-  on-disk store (``compiler.store``, in a temp dir), which the nominal
-  synthesis filled: the command-line path, ``gr1patch synth`` then
-  ``gr1patch patch`` in another process;
+  product path: patch right after synth in one process), then
+  ``parse_edc + patch`` with the patch's own check of its result
+  (``check=True``: ``verify_local``, as ``gr1patch patch`` and
+  ``PatchSession.apply`` do by default); also timed without that check
+  (**unchecked**, the paper's patch alone).  The nominal strategy is the
+  in-memory one.  Each run is the first patch on a freshly compiled and
+  synthesized game, so no run profits from the memos an earlier patch
+  left on it;
+- **patch stored**: the same with the check, but the compiled game is read
+  from the on-disk store (``compiler.store``, in a temp dir), which the
+  nominal synthesis filled.  It is the in-process part of ``gr1patch
+  synth`` then ``gr1patch patch``: the process start-up, reading and
+  writing the strategy files and the check of the input strategy (none
+  when ``synth --verify`` recorded it) are not in it;
 
 and the *warm* times, with the compiled games in memory: ``synthesize`` on
-the compiled changed game vs ``patch`` on the compiled original game, each
-run on a copy of the game with empty memos (same BDDs).  Both
-results are verified against the compiled changed spec, outside the timed
-regions.
+the compiled changed game vs ``patch`` on the compiled original game, with
+and without its check, each run on a copy of the game in a fresh BDD manager (read
+back from a store), so that no run finds the memos or CUDD's computed
+table of an earlier one (until session 11 the copies shared the manager,
+and a repeat found the earlier run's BDD operations done).  Both results are verified in full against the compiled changed
+spec, outside the timed regions.
 
 Blocks are drawn, by default, only among cells whose blocking leaves the
 changed spec realizable (``blocks="realizable"``), so every trial is a
-meaningful patch; gr1c's failure counts in the paper include unrealizable
-changes.  With ``blocks="any"`` the first visited cell is blocked whatever
+meaningful patch (when no strategy exists there is nothing to compare).  With ``blocks="any"`` the first visited cell is blocked whatever
 it does, and unrealizable changes are failures; the patch is run on them
 too and must refuse them (the failure says whether it did).  Failures (no world, no
 blockable cell, no patch, a result that does not verify, any exception) are
@@ -42,7 +50,7 @@ import math
 import statistics
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Callable, Iterable, Optional
 
@@ -125,14 +133,20 @@ class Trial:
     global_cold: Optional[float] = None
     patch_cold: Optional[float] = None
     # Cold patch through compile_text: the nominal synthesis's compiled game
-    # is reused from the in-process cache (parse_edc + patch are timed).
+    # is reused from the in-process cache (parse_edc + patch with its check
+    # of the result are timed; unchecked: without the check).
     patch_cached: Optional[float] = None
     ratio_cached: Optional[float] = None
-    # Cold patch with the compiled game read from the on-disk store.
+    patch_cached_unchecked: Optional[float] = None
+    ratio_cached_unchecked: Optional[float] = None
+    # Cold patch, with its check, the compiled game read from the on-disk store.
     patch_stored: Optional[float] = None
     ratio_stored: Optional[float] = None
     global_warm: Optional[float] = None
+    # Warm patch without / with its check of the result.
     patch_warm: Optional[float] = None
+    patch_warm_checked: Optional[float] = None
+    ratio_warm_checked: Optional[float] = None
     ratio_cold: Optional[float] = None
     ratio_warm: Optional[float] = None
     global_parse: Optional[float] = None
@@ -143,6 +157,9 @@ class Trial:
     patch_parse_edc: Optional[float] = None
     patch_patch: Optional[float] = None
     redraws: int = 0
+    # Random worlds drawn for the trial, the redraws' included: gridworld()
+    # rejects the implausible and the unrealizable ones.
+    world_draws: int = 0
     world_seed: Optional[int] = None
     grow_steps: Optional[int] = None
     n_states_initial: Optional[int] = None
@@ -197,7 +214,7 @@ def _cold_patch(text: str, edc: str, strategy) -> dict:
     t2 = time.perf_counter()
     changes = parse_edc(edc, spec, "<block.edc>")
     t3 = time.perf_counter()
-    result, _, report = patch(game, strategy, changes, check=False)
+    result, _, report = patch(game, strategy, changes, check=True)
     t4 = time.perf_counter()
     return {
         "parse": t1 - t0, "compile": t2 - t1, "parse_edc": t3 - t2, "patch": t4 - t3, "total": t4 - t0,
@@ -205,7 +222,7 @@ def _cold_patch(text: str, edc: str, strategy) -> dict:
     }
 
 
-def _cached_patch(text: str, edc: str, strategy) -> dict:
+def _cached_patch(text: str, edc: str, strategy, check: bool = True) -> dict:
     # As in the product path, this is the first patch after the nominal
     # synthesis compiled the game: a patch run before on the same game
     # would have filled the per-game memos (cubes of N's states, minterm
@@ -215,7 +232,7 @@ def _cached_patch(text: str, edc: str, strategy) -> dict:
     t0 = time.perf_counter()
     spec, game = compile_text(text, "<nominal>")
     changes = parse_edc(edc, spec, "<block.edc>")
-    result = patch(game, strategy, changes, check=False)
+    result = patch(game, strategy, changes, check=check)
     return {"total": time.perf_counter() - t0, "result": result}
 
 
@@ -225,7 +242,7 @@ def _stored_patch(text: str, edc: str, strategy, directory) -> dict:
     if not hit:
         raise AssertionError("the nominal game is not in the store")
     changes = parse_edc(edc, spec, "<block.edc>")
-    result = patch(game, strategy, changes, check=False)
+    result = patch(game, strategy, changes, check=True)
     return {"total": time.perf_counter() - t0, "result": result}
 
 
@@ -244,13 +261,26 @@ def _refused(text: str, edc: str, strategy) -> str:
     return f"{UNREALIZABLE}, but the patch returned a strategy"
 
 
+def _fresh_games(text: str, name: str, directory: Path) -> Callable[[], Game]:
+    """A maker of copies of ``text``'s compiled game, each in a fresh BDD
+    manager (read back from a store in ``directory``): a warm run on one
+    finds neither the memos nor CUDD's computed table of an earlier run,
+    whose BDD operations a repeat would otherwise find done."""
+    load_or_compile(text, name, directory=directory)
+
+    def make() -> Game:
+        _, game, hit = load_or_compile(text, name, directory=directory)
+        if not hit:
+            raise AssertionError(f"{name} is not in the store")
+        return game
+
+    return make
+
+
 def _timed_on(game: Game, fn: Callable[[Game], object]) -> dict:
-    """``fn`` on a copy of ``game`` with the same BDDs and empty memos, so
-    that a warm run never reuses what an earlier run of the same step
-    cached on the game (both sides alike)."""
-    fresh = replace(game, timings={})
+    """``fn`` on ``game`` (made for this run: see ``_fresh_games``), timed."""
     t0 = time.perf_counter()
-    out = fn(fresh)
+    out = fn(game)
     return {"total": time.perf_counter() - t0, "result": out}
 
 
@@ -271,6 +301,7 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
             world_seed = seed + attempt * REDRAW_STRIDE
             stage = "generating the world"
             world = gridworld(cfg.rows, cfg.cols, cfg.density, world_seed, is_realizable=solver_realizable)
+            t.world_draws += world.draws
             text = world_spec(world)
             stage = "synthesizing the nominal strategy"
             spec, game = compile_text(text, "<nominal>")
@@ -303,6 +334,8 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
             p["total"], p["parse"], p["compile"], p["parse_edc"], p["patch"])
         patched, report = p["result"]
         t.patch_cached = _median_runs(lambda: _cached_patch(text, b.edc_text, nominal), repeat)["total"]
+        t.patch_cached_unchecked = _median_runs(
+            lambda: _cached_patch(text, b.edc_text, nominal, check=False), repeat)["total"]
         with tempfile.TemporaryDirectory(prefix="gr1patch-bench-store-") as where:
             load_or_compile(text, "<nominal>", directory=Path(where))  # what gr1patch synth stores
             t.patch_stored = _median_runs(
@@ -314,9 +347,15 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
         stage = "warm runs"
         changed_game = compile_spec(parse_spec(b.changed_spec_text, "<changed>"))
         changes = parse_edc(b.edc_text, spec, "<block.edc>")
-        gw = _median_runs(lambda: _timed_on(changed_game, synthesize), repeat)
-        pw = _median_runs(lambda: _timed_on(game, lambda g: patch(g, nominal, changes, check=False)), repeat)
-        t.global_warm, t.patch_warm = gw["total"], pw["total"]
+        with tempfile.TemporaryDirectory(prefix="gr1patch-bench-warm-") as where:
+            fresh_changed = _fresh_games(b.changed_spec_text, "<changed>", Path(where))
+            fresh_nominal = _fresh_games(text, "<nominal>", Path(where))
+            gw = _median_runs(lambda: _timed_on(fresh_changed(), synthesize), repeat)
+            pw = _median_runs(lambda: _timed_on(fresh_nominal(), lambda g: patch(g, nominal, changes, check=False)),
+                              repeat)
+            pwc = _median_runs(lambda: _timed_on(fresh_nominal(), lambda g: patch(g, nominal, changes, check=True)),
+                               repeat)
+        t.global_warm, t.patch_warm, t.patch_warm_checked = gw["total"], pw["total"], pwc["total"]
         t.pre_global = gw["result"].stats.pre_calls
         t.pre_patch = pw["result"][2].pre_calls
         t.nodes_added = pw["result"][2].nodes_added
@@ -325,8 +364,10 @@ def run_trial(cfg: Config, trial: int, seed: int, repeat: int = 1, blocks: str =
                         * t.nodes_added / len(gw["result"].strategy.nodes))
         t.ratio_cold = t.patch_cold / t.global_cold
         t.ratio_cached = t.patch_cached / t.global_cold
+        t.ratio_cached_unchecked = t.patch_cached_unchecked / t.global_cold
         t.ratio_stored = t.patch_stored / t.global_cold
         t.ratio_warm = t.patch_warm / t.global_warm
+        t.ratio_warm_checked = t.patch_warm_checked / t.global_warm
 
         stage = "verification"
         problems = []
@@ -372,6 +413,8 @@ class Summary:
     warm: tuple[float, float, float, float]
     cached: tuple[float, float, float, float]
     stored: tuple[float, float, float, float] = (math.nan,) * 4
+    cached_unchecked: tuple[float, float, float, float] = (math.nan,) * 4
+    warm_checked: tuple[float, float, float, float] = (math.nan,) * 4
     work: tuple[float, float, float, float] = (math.nan,) * 4  # Pre calls patch / synthesize
     floor: tuple[float, float, float, float] = (math.nan,) * 4  # Trial.node_floor
     mean_times: dict[str, float] = field(default_factory=dict)
@@ -380,6 +423,7 @@ class Summary:
     failures: int = 0
     refused: int = 0  # failures whose changed spec is unrealizable, refused by the patch too
     redraws: int = 0
+    draws: int = 0  # Trial.world_draws
 
 
 def _stats(xs: list) -> tuple[float, float, float, float]:
@@ -407,11 +451,13 @@ def summarize(results: list[Trial]) -> list[Summary]:
             cold=_stats([t.ratio_cold for t in ok]), warm=_stats([t.ratio_warm for t in ok]),
             cached=_stats([t.ratio_cached for t in ok]),
             stored=_stats([t.ratio_stored for t in ok]),
+            cached_unchecked=_stats([t.ratio_cached_unchecked for t in ok]),
+            warm_checked=_stats([t.ratio_warm_checked for t in ok]),
             work=_stats([t.pre_patch / t.pre_global for t in ok if t.pre_patch is not None and t.pre_global]),
             floor=_stats([t.node_floor for t in ok]),
             mean_times={k: _mean(getattr(t, k) for t in ok)
-                        for k in ("global_cold", "patch_cold", "patch_cached", "patch_stored", "global_warm",
-                                  "patch_warm",
+                        for k in ("global_cold", "patch_cold", "patch_cached", "patch_cached_unchecked",
+                                  "patch_stored", "global_warm", "patch_warm", "patch_warm_checked",
                                   "pre_global", "pre_patch", "nodes_global", "nodes_added")},
             mean_phases={k: _mean(getattr(t, k) for t in ok)
                          for k in ("patch_parse", "patch_compile", "patch_parse_edc", "patch_patch",
@@ -420,6 +466,7 @@ def summarize(results: list[Trial]) -> list[Summary]:
             failures=len(ts) - len(ok),
             refused=sum(1 for t in ts if _was_refused(t)),
             redraws=sum(t.redraws for t in ts),
+            draws=sum(t.world_draws for t in ts),
         ))
     return out
 
@@ -452,14 +499,23 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         "",
     ]
     out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols + ["grew N", "failures", "unrealizable", "redrawn"],
+        ["config", "density", "N", "ok"] + ratio_cols + ["grew N", "failures", "unrealizable", "redrawn",
+                                                          "draws"],
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cold]
-         + [str(s.grew), str(s.failures), str(s.refused), str(s.redraws)] for s in sums],
+         + [str(s.grew), str(s.failures), str(s.refused), str(s.redraws), str(s.draws)] for s in sums],
     )
-    out += ["", "Warm ratio (compiled games in memory: patch alone / synthesize alone)", ""]
+    out += ["", "Warm ratio (compiled games in memory, each run on a copy in a fresh BDD manager: patch alone"
+            " / synthesize alone)", ""]
     out += _fmt_table(
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm] for s in sums],
+    )
+    out += ["", "Warm ratio, the patch with its check of the result (patch + verify_local / synthesize alone)",
+            ""]
+    out += _fmt_table(
+        ["config", "density", "N", "ok"] + ratio_cols,
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm_checked]
+         for s in sums],
     )
     out += ["", "Work (machine-independent): Pre calls of the patch's local fixpoints (growth retries"
             " included) / of the synthesis; automaton nodes built", ""]
@@ -476,22 +532,30 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.floor] for s in sums],
     )
-    out += ["", "Cold ratio with the nominal compile reused (compile_text cache hit: parse_edc + patch"
-            " / global cold)", ""]
+    out += ["", "Cold ratio with the nominal compile reused (compile_text cache hit: parse_edc + patch with"
+            " its check of the result / global cold)", ""]
     out += _fmt_table(
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cached] for s in sums],
     )
-    out += ["", "Cold ratio with the nominal game from the on-disk store (gr1patch synth, then gr1patch"
-            " patch in another process: read + parse_edc + patch / global cold)", ""]
+    out += ["", "The same without the patch's check of its result (the paper's patch alone)", ""]
+    out += _fmt_table(
+        ["config", "density", "N", "ok"] + ratio_cols,
+        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cached_unchecked]
+         for s in sums],
+    )
+    out += ["", "Cold ratio with the nominal game from the on-disk store (the in-process part of gr1patch"
+            " patch after gr1patch synth: read + parse_edc + patch with its check / global cold)", ""]
     out += _fmt_table(
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.stored] for s in sums],
     )
     out += ["", "Mean absolute times (ms)", ""]
-    keys = ("global_cold", "patch_cold", "patch_cached", "patch_stored", "global_warm", "patch_warm")
+    keys = ("global_cold", "patch_cold", "patch_cached", "patch_cached_unchecked", "patch_stored", "global_warm",
+            "patch_warm", "patch_warm_checked")
     out += _fmt_table(
-        ["config", "global cold", "patch cold", "patch cached", "patch stored", "global warm", "patch warm"],
+        ["config", "global cold", "patch cold", "patch cached", "unchecked", "patch stored", "global warm",
+         "patch warm", "checked"],
         [[s.config] + [_ms(s.mean_times[k]) for k in keys] for s in sums],
     )
     out += ["", "Where the cold time goes (mean ms)", ""]
@@ -504,15 +568,19 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
     out.append("")
     if blocks == "realizable":
         out.append("Blocks: only cells whose blocking keeps the changed spec realizable are drawn "
-                   "(gr1c's failure counts in the paper include unrealizable changes).")
+                   "(--blocks any: any visited cell).")
     else:
-        out.append("Blocks: any visited cell (unrealizable changes count as failures, as in the paper; "
+        out.append("Blocks: any visited cell (unrealizable changes count as failures; "
                    "column 'unrealizable': those failures, each refused by the patch too).")
     redrawn = sum(t.redraws for t in results)
     out.append(f"Redrawn worlds: {redrawn} (the strategy visited no blockable cell; the trial's world was "
                f"drawn again with seed + a*{REDRAW_STRIDE}; column 'redrawn', CSV 'world_seed').")
+    out.append(f"World draws: {sum(t.world_draws for t in results)} random worlds drawn for "
+               f"{len(results)} trials (column 'draws'); gridworld() rejects a draw whose goals the robot "
+               "cannot reach or that is unrealizable, and each redraw draws again.")
     out.append(f"Times: time.perf_counter, in-process, median of {repeat} run(s) per trial; "
-               "both results verified against the changed spec (not timed).")
+               "'checked': the patch's own check of its result (verify_local) is timed; "
+               "both results are then verified in full against the changed spec (not timed).")
     failed = [t for t in results if not t.ok]
     refused = sum(1 for t in failed if _was_refused(t))
     out.append(f"Failures: {len(failed)} of {len(results)} trials"

@@ -75,6 +75,9 @@ class World:
     robot_blocked: tuple[Cell, ...] = ()
     density: Optional[float] = None
     seed: Optional[int] = None
+    #: How many random draws :func:`gridworld` made for it (the rejected
+    #: ones were not plausible or not realizable); not part of its identity.
+    draws: int = field(default=1, compare=False)
 
     def in_grid(self, cell: Cell) -> bool:
         r, c = cell
@@ -199,11 +202,11 @@ def gridworld(
     rng = random.Random(seed)
     cells = [(r, c) for r in range(rows) for c in range(cols)]
     nblocked = blocked_count(rows, cols, density)
-    for _ in range(max_tries):
+    for k in range(max_tries):
         blocked = frozenset(rng.sample(cells, nblocked))
         free = [p for p in cells if p not in blocked]
         init, g1, g2, base = rng.sample(free, 4)
-        world = World(rows, cols, blocked, init, (g1, g2), base, density=density, seed=seed)
+        world = World(rows, cols, blocked, init, (g1, g2), base, density=density, seed=seed, draws=k + 1)
         if plausible(world) and is_realizable(world):
             return world
     raise RuntimeError(

@@ -96,7 +96,7 @@ def test_plot_writes_figure(tmp_path):
     assert fig.stat().st_size > 0
 
 
-def test_timed_patches_never_reuse_an_earlier_runs_memos(monkeypatch):
+def test_timed_patches_never_reuse_an_earlier_runs_memos(monkeypatch, tmp_path):
     from gr1patch.compiler.cache import compile_text
     from gr1patch.solver import patch as patch_module
     from gr1patch.specs.gridworld import block, gridworld, solver_realizable, world_spec
@@ -116,10 +116,12 @@ def test_timed_patches_never_reuse_an_earlier_runs_memos(monkeypatch):
         return real_patch(g, *args, **kwargs)
 
     monkeypatch.setattr(t1, "patch", spy)
+    fresh = t1._fresh_games(text, "<nominal>", tmp_path)
     for _ in range(2):
         t1._cached_patch(text, b.edc_text, nominal)
-        t1._timed_on(game, lambda g: t1.patch(g, nominal, t1.parse_edc(b.edc_text, spec, "<e>"), check=False))
-    assert len({id(g) for g in patched}) == 4
+        t1._timed_on(fresh(), lambda g: t1.patch(g, nominal, t1.parse_edc(b.edc_text, spec, "<e>"), check=False))
+    # and no two runs share a BDD manager (CUDD's computed table)
+    assert len({id(g.bdd) for g in patched}) == 4
 
 
 @pytest.mark.parametrize("option, target", [("--csv", "nodir/t.csv"), ("--csv", "isdir"),
