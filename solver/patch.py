@@ -85,6 +85,7 @@ import heapq
 import time
 from collections import deque
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, Callable, Iterable
 
 from gr1patch.compiler import Game
@@ -370,13 +371,18 @@ class _LocalGame:
                 covered = e
         return moves & best
 
-    def conjuncts_kept(self) -> tuple[int, int]:
-        bdd, region = self.bdd, self.region
-        g = self.game
-        return (
-            sum(1 for p in g.env_trans_parts if (region & ~p) != bdd.false),
-            sum(1 for p in g.sys_trans_parts if (region & ~p) != bdd.false),
-        )
+    def conjuncts_kept(self) -> Callable[[], tuple[int, int]]:
+        """The count of TRANS conjuncts not trivially true on N, deferred
+        (a report reads it only when asked).  It holds N and the conjunct
+        lists, not this local game: a ``PatchSession`` keeps every step's
+        report, and with it whatever the count would hold."""
+        return partial(_conjuncts_kept, self.bdd.false, self.region, self.game.env_trans_parts,
+                       self.game.sys_trans_parts)
+
+
+def _conjuncts_kept(false: Any, region: Any, env_parts: Any, sys_parts: Any) -> tuple[int, int]:
+    return (sum(1 for p in env_parts if (region & ~p) != false),
+            sum(1 for p in sys_parts if (region & ~p) != false))
 
 
 def local_fixpoint(local: _LocalGame, exits: Any, region: Any, stats: Stats,
@@ -687,7 +693,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
     report.grow_steps = steps
     report.n_states_final = game.count(region)
     report.conjuncts_total = (len(changed.env_trans_parts), len(changed.sys_trans_parts))
-    report._conjuncts = local.conjuncts_kept
+    report._conjuncts = local.conjuncts_kept()
     report.timings["local"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

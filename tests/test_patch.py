@@ -187,6 +187,29 @@ def test_chain_of_blocks_through_session():
     assert verify(final, session.strategy).ok
 
 
+def test_session_reports_do_not_keep_the_steps_local_games():
+    """Every step's report stays in ``session.reports``; it used to hold
+    that step's whole local game (for a count read on demand), so a long
+    online chain grew by one local game a step: here the live BDD nodes
+    with the reports kept were about twice those with them dropped."""
+    rows, density, seed = CHAIN
+    world = gw.gridworld(rows, 20, density, seed)
+    text = gw.world_spec(world)
+    spec, game = load(text)
+    session = PatchSession(game, synthesize(game).strategy)
+    for k in range(12):
+        b = gw.block(world, session.strategy, 300 + k, spec_text=text, is_realizable=gw.solver_realizable)
+        session.apply(parse_edc(b.edc_text, spec, f"<block {k}>"))
+        world, text = b.world, b.changed_spec_text
+    gc.collect()
+    kept = len(game.bdd)
+    counts = [r.conjuncts_kept for r in session.reports]  # still readable
+    session.reports.clear()
+    gc.collect()
+    assert kept < 1.15 * len(game.bdd)
+    assert all(env + sys > 0 for env, sys in counts)
+
+
 def test_session_keeps_the_bdd_of_its_node_states_up_to_date(monkeypatch):
     """Large automata find the nodes in a grown N through the BDD of their
     states, kept up to date by the merge across patches (forced here on a
