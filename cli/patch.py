@@ -30,7 +30,7 @@ from gr1patch.solver.reachability import is_reach_strategy
 from gr1patch.solver.fixpoint import Stats
 from gr1patch.solver.synth import StrategyTooLarge, Unrealizable, synthesize
 from gr1patch.solver.verified import record, recorded
-from gr1patch.solver.verify import mark_initial, verify, verify_local
+from gr1patch.solver.verify import mark_initial, verify, verify_patch
 
 from .common import (
     EXIT_BAD_INPUT,
@@ -176,7 +176,7 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
     elif check_mode == "incremental":
         region = neighbourhood_bdd(game, changes) & game.care
         with Progress() as progress:
-            outcome = verify_local(changed, strategy, result, region, init=init, original_game=game,
+            outcome = verify_patch(changed, strategy, result, region, init=init, original_game=game,
                                    progress=progress)
     t_verify = time.perf_counter() - t2
     if outcome is not None:

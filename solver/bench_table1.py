@@ -13,7 +13,7 @@ two ways to a strategy for the changed spec, each timed in-process with
   ``compiler.cache.compile_text``, filled by the nominal synthesis (the
   product path: patch right after synth in one process), then
   ``parse_edc + patch`` with the patch's own check of its result
-  (``check=True``: ``verify_local``, as ``gr1patch patch`` and
+  (``check=True``: ``verify_patch``, as ``gr1patch patch`` and
   ``PatchSession.apply`` do by default); also timed without that check
   (**unchecked**, the paper's patch alone).  The nominal strategy is the
   in-memory one.  Each run is the first patch on a freshly compiled and
@@ -510,7 +510,7 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         ["config", "density", "N", "ok"] + ratio_cols,
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm] for s in sums],
     )
-    out += ["", "Warm ratio, the patch with its check of the result (patch + verify_local / synthesize alone)",
+    out += ["", "Warm ratio, the patch with its check of the result (patch + verify_patch / synthesize alone)",
             ""]
     out += _fmt_table(
         ["config", "density", "N", "ok"] + ratio_cols,
@@ -579,7 +579,7 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
                f"{len(results)} trials (column 'draws'); gridworld() rejects a draw whose goals the robot "
                "cannot reach or that is unrealizable, and each redraw draws again.")
     out.append(f"Times: time.perf_counter, in-process, median of {repeat} run(s) per trial; "
-               "'checked': the patch's own check of its result (verify_local) is timed; "
+               "'checked': the patch's own check of its result (verify_patch) is timed; "
                "both results are then verified in full against the changed spec (not timed).")
     failed = [t for t in results if not t.ok]
     refused = sum(1 for t in failed if _was_refused(t))

@@ -98,7 +98,7 @@ from .changes import StateCoder, apply_changes, coder
 from .fixpoint import GoalIterates, Stats, env_goals_or_true, reach_iterates
 from .realizability import one_side_mode, realizable
 from .synth import Ranking, next_mode, ranking
-from .verify import verify, verify_local
+from .verify import verify, verify_local, verify_patch
 
 
 #: Up to this many nodes, finding the nodes in a large state set scans them
@@ -536,7 +536,9 @@ def patch(
     the modified game phi' and a
     report; raises PatchError when no local patch exists within ``max_grow``
     growth steps.  The result is verified (Theorem 3) before it is returned:
-    ``check`` True or ``"local"`` with ``verify_local`` (only what the patch
+    ``check`` True with ``verify_patch`` (``verify_local``, or the full
+    check on a small automaton, where it is cheaper), ``"local"`` with
+    ``verify_local`` (only what the patch
     can have changed: nodes in N, new or changed nodes, edges across the
     boundary; it falls back to the full check itself when the change is not
     local), ``"full"`` with the full ``verify``, False not at all.
@@ -711,8 +713,11 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
         t0 = time.perf_counter()
         if check == "full":
             v = verify(changed, result, init=init, progress=progress)
-        else:
+        elif check == "local":
             v = verify_local(changed, strategy, result, local.region, init=init, original_game=game,
+                             progress=progress)
+        else:
+            v = verify_patch(changed, strategy, result, local.region, init=init, original_game=game,
                              progress=progress)
         report.timings["verify"] = time.perf_counter() - t0
         if not v.ok:

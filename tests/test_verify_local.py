@@ -17,7 +17,8 @@ from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.patch import PatchSession, patch
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.automaton import Node, Strategy
-from gr1patch.solver.verify import _local_precondition, _nodes_in, verify, verify_local
+from gr1patch.solver import verify as verify_module
+from gr1patch.solver.verify import _local_precondition, _nodes_in, verify, verify_local, verify_patch
 from gr1patch.specs import gridworld as gw
 from gen import mutate
 
@@ -70,6 +71,25 @@ def test_good_patch_accepted_incrementally(patched):
     assert r.checks[0].startswith("incremental:")
     rechecked = int(r.checks[0].split()[1])
     assert 0 < rechecked < len(new.nodes)
+
+
+def test_verify_patch_checks_a_small_automaton_in_full(patched, monkeypatch):
+    """The check patch and gr1patch patch run: the full verify below
+    LOCAL_CHECK_FROM nodes (cheaper there), verify_local from it on; both
+    catch a dropped successor."""
+    game, changed, old, new, region = patched
+    small = len(new.nodes) < verify_module.LOCAL_CHECK_FROM
+    r = verify_patch(changed, old, new, region, original_game=game)
+    assert r.ok and r.checks[0].startswith("full (a small automaton" if small else "incremental:")
+    monkeypatch.setattr(verify_module, "LOCAL_CHECK_FROM", 0 if small else len(new.nodes) + 1)
+    r = verify_patch(changed, old, new, region, original_game=game)
+    assert r.ok and r.checks[0].startswith("incremental:" if small else "full (a small automaton")
+    broken = copy.deepcopy(new)
+    i = next(i for i in in_region(patched, broken) if broken.nodes[i].trans)
+    broken.nodes[i].trans.pop()
+    for limit in (0, len(new.nodes) + 1):
+        monkeypatch.setattr(verify_module, "LOCAL_CHECK_FROM", limit)
+        assert not verify_patch(changed, old, broken, region, original_game=game).ok
 
 
 def test_precondition_holds_for_the_edc(patched):
