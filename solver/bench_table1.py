@@ -494,6 +494,15 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
     phases, growth of N, and the list of failures."""
     sums = summarize(results)
     ratio_cols = ["min", "mean", "max", "std dev"]
+
+    def ratio_table(title: str, field: str) -> list[str]:
+        """A table of the ratio statistics ``Summary.<field>``."""
+        return ["", title, ""] + _fmt_table(
+            ["config", "density", "N", "ok"] + ratio_cols,
+            [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in getattr(s, field)]
+             for s in sums],
+        )
+
     out = [
         "Table I: ratio of patch time to global resynthesis time (cold: parse + compile included)",
         "",
@@ -504,19 +513,10 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
         [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cold]
          + [str(s.grew), str(s.failures), str(s.refused), str(s.redraws), str(s.draws)] for s in sums],
     )
-    out += ["", "Warm ratio (compiled games in memory, each run on a copy in a fresh BDD manager: patch alone"
-            " / synthesize alone)", ""]
-    out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols,
-        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm] for s in sums],
-    )
-    out += ["", "Warm ratio, the patch with its check of the result (patch + verify_patch / synthesize alone)",
-            ""]
-    out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols,
-        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.warm_checked]
-         for s in sums],
-    )
+    out += ratio_table("Warm ratio (compiled games in memory, each run on a copy in a fresh BDD manager:"
+                       " patch alone / synthesize alone)", "warm")
+    out += ratio_table("Warm ratio, the patch with its check of the result (patch + verify_patch / synthesize"
+                       " alone)", "warm_checked")
     out += ["", "Work (machine-independent): Pre calls of the patch's local fixpoints (growth retries"
             " included) / of the synthesis; automaton nodes built", ""]
     out += _fmt_table(
@@ -525,31 +525,17 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
          + [_n(s.mean_times[k]) for k in ("pre_global", "pre_patch", "nodes_global", "nodes_added")]
          for s in sums],
     )
-    out += ["", "Node floor of the warm ratio: (automaton-building share of the warm synthesis) x (nodes the"
-            " patch adds / nodes of the synthesized automaton): the ratio of a patch whose local fixpoint"
-            " were free and whose new nodes cost what the synthesis's nodes cost", ""]
-    out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols,
-        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.floor] for s in sums],
-    )
-    out += ["", "Cold ratio with the nominal compile reused (compile_text cache hit: parse_edc + patch with"
-            " its check of the result / global cold)", ""]
-    out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols,
-        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cached] for s in sums],
-    )
-    out += ["", "The same without the patch's check of its result (the paper's patch alone)", ""]
-    out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols,
-        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.cached_unchecked]
-         for s in sums],
-    )
-    out += ["", "Cold ratio with the nominal game from the on-disk store (the in-process part of gr1patch"
-            " patch after gr1patch synth: read + parse_edc + patch with its check / global cold)", ""]
-    out += _fmt_table(
-        ["config", "density", "N", "ok"] + ratio_cols,
-        [[s.config, f"{s.density:g}", str(s.trials), str(s.ok)] + [_r(x) for x in s.stored] for s in sums],
-    )
+    out += ratio_table("Node floor of the warm ratio: (automaton-building share of the warm synthesis) x"
+                       " (nodes the patch adds / nodes of the synthesized automaton): the ratio of a patch"
+                       " whose local fixpoint were free and whose new nodes cost what the synthesis's nodes"
+                       " cost", "floor")
+    out += ratio_table("Cold ratio with the nominal compile reused (compile_text cache hit: parse_edc + patch"
+                       " with its check of the result / global cold)", "cached")
+    out += ratio_table("The same without the patch's check of its result (the paper's patch alone)",
+                       "cached_unchecked")
+    out += ratio_table("Cold ratio with the nominal game from the on-disk store (the in-process part of"
+                       " gr1patch patch after gr1patch synth: read + parse_edc + patch with its check / global"
+                       " cold)", "stored")
     out += ["", "Mean absolute times (ms)", ""]
     keys = ("global_cold", "patch_cold", "patch_cached", "patch_cached_unchecked", "patch_stored", "global_warm",
             "patch_warm", "patch_warm_checked")
