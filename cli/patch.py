@@ -179,8 +179,13 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
             outcome = verify_patch(changed, strategy, result, region, init=init, original_game=game,
                                    progress=progress)
     t_verify = time.perf_counter() - t2
-    if outcome is not None:
+    if outcome is not None and check_mode == "incremental" and outcome.checks[0].startswith("full"):
+        # verify_patch ran the full check (a small automaton, or a change that is not local)
+        check_mode = "full"
+        what = outcome.checks[0].removeprefix("full ")
+    elif outcome is not None:
         what = outcome.checks[0].removeprefix("incremental: ") if check_mode == "incremental" else "all nodes"
+    if outcome is not None:
         log(verbose, f"verify ({check_mode}): {what}; {t_verify:.4f} s")
         if not outcome.ok:
             if not verified_input:

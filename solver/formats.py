@@ -459,16 +459,27 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         line = text.count("\n", 0, m.start()) + 1
         return line, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
 
-    def at_key(key: str) -> tuple[int, int]:
+    def at_key(key: str, within: str | None = None, occurrence: int = 1) -> tuple[int, int]:
         """Line and column of the first ``"key":`` (a top-level key's place
-        in any file gr1c or gr1patch writes: none of them repeats it inside)."""
-        m = re.search(re.escape(json.dumps(key)) + r"\s*:", text)
-        if m is None:
-            return 0, 0
+        in any file gr1c or gr1patch writes: none of them repeats it
+        inside), or its ``occurrence``-th after the top-level key ``within``
+        (a variable's entry in ``ENV`` or ``SYS``)."""
+        pos = 0
+        if within is not None:
+            m = re.search(re.escape(json.dumps(within)) + r"\s*:", text)
+            pos = m.end() if m is not None else 0
+        pat = re.compile(re.escape(json.dumps(key)) + r"\s*:")
+        m = None
+        for _ in range(occurrence):
+            m = pat.search(text, pos)
+            if m is None:
+                return at_key(within) if within is not None else (0, 0)
+            pos = m.end()
         return text.count("\n", 0, m.start()) + 1, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
 
-    def err(msg: str, node_id: str | None = None, occurrence: int = 1, key: str | None = None):
-        line, col = at_key(key) if key is not None else locate(node_id, occurrence)
+    def err(msg: str, node_id: str | None = None, occurrence: int = 1, key: str | None = None,
+            within: str | None = None):
+        line, col = at_key(key, within, occurrence) if key is not None else locate(node_id, occurrence)
         raise InputError(msg, file, line, col, text if line else None)
 
     if not isinstance(data, dict):
@@ -482,10 +493,10 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
                 '(expected "version", "ENV", "SYS", "nodes")')
     if _duplicates(data):
         err(f'duplicate top-level key "{_duplicates(data)[0]}"', key=_duplicates(data)[0])
-    if data["version"] != 1:
+    if not _is_int(data["version"]) or data["version"] != 1:
         err(f"unsupported strategy version {_show(data['version'])}, expected 1", key="version")
 
-    names: set[str] = set()
+    names: dict[str, str] = {}  # name -> the side that declared it
     decls: dict[str, list[VarDecl]] = {}
     for side in ("ENV", "SYS"):
         lst = data[side]
@@ -495,11 +506,14 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         for k, item in enumerate(lst):
             where = f"{side}[{k}]"
             if not isinstance(item, dict) or len(item) != 1:
-                err(f'{where}: expected one {{"name": domain}} object, found {_show(item)}', key=side)
+                first = next(iter(item)) if isinstance(item, dict) and item else side
+                err(f'{where}: expected one {{"name": domain}} object, found {_show(item)}', key=first,
+                    within=None if first == side else side)
             (name, dom), = item.items()
             if name in names:
-                err(f'{where}: variable "{name}" declared twice', key=side)
-            names.add(name)
+                err(f'{where}: variable "{name}" declared twice', key=name, within=side,
+                    occurrence=2 if names[name] == side else 1)
+            names[name] = side
             if dom == "boolean":
                 out.append((name, None))
             elif (isinstance(dom, list) and len(dom) == 2 and all(_is_int(b) for b in dom)
@@ -507,7 +521,7 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
                 out.append((name, (dom[0], dom[1])))
             else:
                 err(f'{where}: domain of "{name}" must be "boolean" or [low, high] '
-                    f"with integers low <= high, found {_show(dom)}", key=side)
+                    f"with integers low <= high, found {_show(dom)}", key=name, within=side)
         decls[side] = out
     variables = decls["ENV"] + decls["SYS"]
 

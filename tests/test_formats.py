@@ -382,13 +382,32 @@ def test_json_bad_version_and_shape():
     assert (e.line, e.column) == (2, 3)
     e = raises(text.replace('{"X_0_c": [0, 17]}', '{"X_0_c": [5, 2]}'),
                'ENV[1]: domain of "X_0_c" must be "boolean" or [low, high]')
-    assert (e.line, e.column) == _key_place(text, '"ENV"')
+    assert (e.line, e.column) == _key_place(text, '"X_0_c"')
     e = raises(text.replace('"nodes": {', '"nodes": [], "x": {'), "nodes: expected an object")
     assert (e.line, e.column) == _key_place(text, '"nodes"')
     raises(good_json().replace('{"Y_c": [0, 4]}', '{"x": [0, 4]}'),
            'SYS[1]: variable "x" declared twice')
     raises(good_json().replace('{"y": "boolean"}', '{"y": "boolean", "z": "boolean"}'),
            "SYS[0]: expected one")
+
+
+def test_json_version_must_be_the_integer_1():
+    for bad in ("true", "1.0"):
+        raises(good_json().replace('"version": 1', f'"version": {bad}'), f"unsupported strategy version {bad}")
+
+
+def test_json_variable_errors_point_at_the_entry():
+    data = json.loads(good_json())
+    data["ENV"][1] = {"X_0_c": "bool"}
+    text = json.dumps(data, indent=2)
+    e = raises(text, 'ENV[1]: domain of "X_0_c" must be "boolean"')
+    assert (e.line, e.column) == _key_place(text, '"X_0_c"')
+    data = json.loads(good_json())
+    data["SYS"].append(dict(data["SYS"][0]))
+    text = json.dumps(data, indent=2)
+    e = raises(text, "declared twice")
+    second = text.index('"y"', text.index('"y"') + 1)
+    assert e.line == text.count("\n", 0, second) + 1
 
 
 def test_empty_input():

@@ -424,6 +424,21 @@ def test_verify_modes(nominal, tmp_path, mode):
         assert re.search(r"^gr1patch: verify \(incremental\): \d+ of \d+ node\(s\) re-checked", r.output, re.M)
 
 
+def test_report_says_the_full_check_ran_on_a_small_automaton(tmp_path):
+    """--verify incremental on an automaton under 48 nodes runs the full
+    check (cheaper there): the report's mode and the -v line say "full"."""
+    spec = write(tmp_path, "c.spc", CORRIDOR)
+    a = synth(spec, tmp_path / "a.json")
+    e = write(tmp_path, "c.edc", "2\nrestrict 2 2\n")
+    rep = tmp_path / "r.json"
+    r = run(["patch", spec, "-a", a, "-e", e, "-o", tmp_path / "p.json", "--report", rep, "-v"])
+    assert r.exit_code == 0, r.output
+    v = json.loads(rep.read_text())["verify"]
+    assert (v["mode"], v["requested"]) == ("full", "incremental")
+    assert v["checks"][0].startswith("full (a small automaton")
+    assert "gr1patch: verify (full): (a small automaton" in r.output
+
+
 def test_incremental_verify_is_full_without_a_verified_input(nominal, tmp_path):
     rep = tmp_path / "r.json"
     r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "--no-verify", "--report", rep])
