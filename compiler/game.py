@@ -404,14 +404,33 @@ def _declare(bdd: Any, variables: tuple[Variable, ...]) -> list[VarBits]:
 
 
 def _appearance_order(spec: Spec) -> list[Variable]:
-    """The variables in the order they first appear in ENVTRANS, SYSTRANS,
-    the initial conditions and the goals; the others last, as declared."""
-    seen: dict[str, None] = {}
+    """The variables in the order they first appear in the clauses of the
+    spec (the ``&`` operands of each TRANS conjunct, initial condition and
+    goal), the clauses taken from the fewest variables to the most, ties in
+    the spec's order (ENVTRANS, SYSTRANS, initial conditions, goals); the
+    variables that appear nowhere last, as declared.  Taking the small
+    clauses first keeps the pairs of ``[]((e0' -> s0') & (e1' -> s1') &
+    ...)`` adjacent even when an earlier clause names every env variable
+    (``ENVTRANS: [](e0' | e1' | ...)``), which in plain order of appearance
+    put all of them first: the declared order again."""
+    clauses: list[list[str]] = []
     for e in chain(spec.env_trans, spec.sys_trans, (f for f in (spec.env_init, spec.sys_init) if f is not None),
                    spec.env_goals, spec.sys_goals):
-        for node in walk(e):
-            if isinstance(node, (Var, Cmp)):
-                seen.setdefault(node.name, None)
+        stack = [e]
+        while stack:
+            cur = stack.pop()
+            if isinstance(cur, Nary) and cur.op == "&":
+                stack.extend(reversed(cur.args))
+                continue
+            names: dict[str, None] = {}
+            for node in walk(cur):
+                if isinstance(node, (Var, Cmp)):
+                    names.setdefault(node.name, None)
+            clauses.append(list(names))
+    seen: dict[str, None] = {}
+    for names in sorted(clauses, key=len):
+        for n in names:
+            seen.setdefault(n, None)
     by_name = {v.name: v for v in spec.variables}
     return [by_name[n] for n in seen if n in by_name] + [v for v in spec.variables if v.name not in seen]
 

@@ -396,6 +396,23 @@ def test_auto_reorder_watches_inside_one_conjunct(monkeypatch, form):
     assert verdict == "True"
 
 
+def test_order_of_appearance_takes_the_small_clauses_first():
+    """A "some request" ENVTRANS naming every env variable first used to
+    put all of them before any sys variable, the declared order again (300
+    pairs: over 60 s; now under a second): the order of appearance takes
+    the clauses of fewest variables first, so each pair stays adjacent."""
+    from gr1patch.compiler.game import _appearance_order
+
+    n, q = 6, chr(39)
+    text = (f"ENV: {' '.join(f'e{i}' for i in range(n))};\nSYS: {' '.join(f's{i}' for i in range(n))} t;\n"
+            f"ENVTRANS: [](" + " | ".join(f"e{i}{q}" for i in range(n)) + ");\n"
+            f"SYSTRANS: [] (" + " & ".join(f"(e{i}{q} -> s{i}{q})" for i in range(n)) + ");\n"
+            "SYSGOAL: []<> s0;\n")
+    order = [v.name for v in _appearance_order(parse_spec(text, "req.spc"))]
+    assert all(abs(order.index(f"e{i}") - order.index(f"s{i}")) == 1 for i in range(n)), order
+    assert order[-1] == "t"  # in no formula
+
+
 def test_cli_bad_reorder_environment_is_exit_2(tmp_path, monkeypatch):
     spec = tmp_path / "c.spc"
     spec.write_text(COUNTER)
