@@ -71,10 +71,14 @@ def check_output_path(path: str | None) -> None:
     output path costs nothing and leaves nothing behind."""
     if path is None or path == "-":
         return
+    if path == "":
+        raise InputError("cannot write the output: the file name is empty", "gr1patch")
     target = Path(path)
     if target.is_dir():
         raise InputError("cannot write the output: it is a directory", path)
     directory = target.parent if str(target.parent) else Path(".")
+    if directory.exists() and not directory.is_dir():
+        raise InputError(f"cannot write the output: {str(directory)!r} is not a directory", path)
     if not directory.is_dir():
         raise InputError(f"cannot write the output: directory {str(directory)!r} does not exist", path)
 

@@ -441,6 +441,16 @@ def test_a_bad_bdd_setting_is_bad_input_in_commands_without_the_option(tmp_path,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.aut", "c.spc"]
 
 
+def test_cli_output_under_a_file_or_empty_says_why(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    (tmp_path / "afile").write_text("")
+    r = run(["synth", str(spec), "-o", str(tmp_path / "afile" / "s.json")])
+    assert r.exit_code == 2 and f"{str(tmp_path / 'afile')!r} is not a directory" in r.output
+    r = run(["synth", str(spec), "-o", ""])
+    assert r.exit_code == 2 and "gr1patch: error: cannot write the output: the file name is empty" in r.output
+
+
 def test_cli_output_into_missing_directory_is_exit_2(tmp_path):
     spec = tmp_path / "c.spc"
     spec.write_text(COUNTER)
