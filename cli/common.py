@@ -158,7 +158,7 @@ init_option = click.option(
 bdd_option = click.option(
     "--bdd",
     "bdd",
-    type=click.Choice(["cudd", "autoref"]),
+    type=click.Choice(["cudd", "autoref"], case_sensitive=False),
     default=None,
     envvar="GR1PATCH_BDD",
     help="BDD backend (default: cudd when importable, else autoref; env GR1PATCH_BDD).",
@@ -169,20 +169,20 @@ def _set_reorder(ctx, param, value):
     # compile_spec reads GR1PATCH_REORDER when no explicit choice is passed,
     # so the option reaches every compilation the command makes.
     if value is not None:
-        os.environ["GR1PATCH_REORDER"] = value
+        os.environ["GR1PATCH_REORDER"] = value.lower()
     return value
 
 
 reorder_option = click.option(
     "--reorder",
-    type=click.Choice(["auto", "on", "off"]),
+    type=click.Choice(["auto", "on", "off"], case_sensitive=False),
     default=None,
     envvar="GR1PATCH_REORDER",
     expose_value=False,
     callback=_set_reorder,
     help="CUDD variable reordering while compiling: auto (sift once, keep the order if the "
-    "transition relations shrink 4x; if one passes 100,000 nodes, start over in the variables' order "
-    "of appearance; default), on (dynamic reordering), off (declared order).",
+    "transition relations shrink 4x; if a BDD passes 100,000 nodes while compiling, start over in the "
+    "variables' order of appearance; default), on (dynamic reordering), off (declared order).",
 )
 
 

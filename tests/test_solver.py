@@ -413,6 +413,17 @@ def test_order_of_appearance_takes_the_small_clauses_first():
     assert order[-1] == "t"  # in no formula
 
 
+def test_cli_bdd_and_reorder_choices_ignore_case(tmp_path, monkeypatch):
+    # as --init does, and as GR1PATCH_REORDER/GR1PATCH_BDD read by the library do
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    assert run(["realizable", str(spec), "--reorder", "AUTO", "--bdd", "CUDD"]).exit_code == 0
+    monkeypatch.setenv("GR1PATCH_REORDER", "Off")
+    monkeypatch.setenv("GR1PATCH_BDD", "AutoRef")
+    r = run(["realizable", str(spec), "-v"])
+    assert r.exit_code == 0 and "(autoref" in r.output
+
+
 def test_cli_bad_reorder_environment_is_exit_2(tmp_path, monkeypatch):
     spec = tmp_path / "c.spc"
     spec.write_text(COUNTER)
