@@ -62,10 +62,11 @@ from itertools import chain, compress
 from typing import Any, Callable, Iterable
 
 from gr1patch.compiler import reach_game
-from gr1patch.compiler.bdd import MintermEnumerator
+from gr1patch.compiler.bdd import MintermEnumerator, and_exists
 from gr1patch.grammar.ast import InitMode
 
 from .automaton import Strategy
+from .changes import coder
 from .formats import GAME_REACHABILITY
 
 MAX_PER_KIND = 20
@@ -216,21 +217,52 @@ def _between(p: int, q: int, n: int) -> list[int]:
     return list(range(p + 1, n)) + list(range(0, q))
 
 
+def _read_in_domain(game: Any, u: Any) -> tuple[Any, list[int]]:
+    """``(w, index)``: ``w`` equals ``u`` on every state inside the domains
+    and reads only the variables ``index`` (positions in ``game.variables``).
+
+    A goal or a neighbourhood compiled with the domain constraint reads the
+    variables whose domain does not fill their bits (a gridworld goal cell
+    "& obstacle column <= 16") although its value does not depend on them
+    there; enumerating it over them would list one valuation per value of
+    each such variable (17 instead of 1 for that goal cell).  A variable is
+    dropped when quantifying it out leaves ``u & care`` unchanged (only a
+    variable whose domain leaves some codes of its bits unused can be)."""
+    bdd = game.bdd
+    support = bdd.support(u)
+    variables = game.variables
+    index = [k for k, v in enumerate(variables) if not support.isdisjoint(v.bits)]
+    partial = [k for k in index if variables[k].high - variables[k].low + 1 < 1 << len(variables[k].bits)]
+    if not partial:
+        return u, index
+    care = game.care
+    inside = u & care
+    for k in partial:
+        w = bdd.exist(variables[k].bits, u)
+        if w & care == inside:
+            u = w
+            index.remove(k)
+    return u, index
+
+
 class _GoalTable:
     """``state |= u`` for a BDD ``u`` over current-state bits, fast per node.
 
-    Only the variables in ``u``'s support matter.  When ``u`` has at most
-    ``limit`` satisfying valuations of them (a goal cell, a neighbourhood),
-    they are enumerated once into a set and a test is a tuple lookup;
-    otherwise each distinct valuation is evaluated once with ``let``.
+    Exact on the states inside the variables' domains; a state outside them
+    may get either answer (every caller checks the domains, and a node
+    outside them fails verification whatever its labels).  Only the
+    variables ``u`` reads inside the domains matter (``_read_in_domain``).
+    When ``u`` has at most ``limit`` satisfying valuations of them (a goal
+    cell, a neighbourhood), they are enumerated once into a set and a test
+    is a tuple lookup; otherwise each distinct valuation is evaluated once
+    with ``let``.
     """
 
     def __init__(self, game: Any, u: Any, limit: int = 4096):
         bdd = game.bdd
-        support = bdd.support(u)
+        u, self.index = _read_in_domain(game, u)
         self.game = game
         self.u = u
-        self.index = [k for k, v in enumerate(game.variables) if any(b in support for b in v.bits)]
         variables = [game.variables[k] for k in self.index]
         self.bits = [b for v in variables for b in v.bits]
         self.cache: dict[tuple[int, ...], bool] = {}
@@ -239,7 +271,7 @@ class _GoalTable:
             self.sat = set()
         elif u == bdd.true:
             self.index, self.sat = [], {()}
-        elif bdd.count(u, nvars=len(self.bits)) <= limit:
+        elif (1 << len(self.bits)) <= limit or bdd.count(u, nvars=len(self.bits)) <= limit:
             fields, off = [], 0
             for v in variables:
                 fields.append((off, (1 << len(v.bits)) - 1, v.low))
@@ -315,7 +347,7 @@ class _Checker:
         self._assignment: dict[int, dict] = {}
         self._sys_tables = [_GoalTable(game, g) for g in game.sys_goals]
         self._env_tables = [_GoalTable(game, g) for g in game.env_goals]
-        self._primed: dict[int, Any] = {}
+        self._cube = coder(game).cube
         self._sat_sys: dict[int, list[bool]] = {}
         self._sat_env: dict[int, list[bool]] = {}
         self.n_goals = len(game.sys_goals)
@@ -335,11 +367,8 @@ class _Checker:
 
     def primed_cube(self, i: int):
         """Node ``i``'s state over primed bits (each node is a successor of
-        many: built once)."""
-        c = self._primed.get(i)
-        if c is None:
-            c = self._primed[i] = self.game.state_cube(self.nodes[i].state, primed=True)
-        return c
+        many: built once per manager)."""
+        return self._cube(tuple(self.nodes[i].state), True)
 
     def holds(self, i: int, u) -> bool:
         return self.game.bdd.let(self.assignment(i), u) == self.game.bdd.true
@@ -471,24 +500,29 @@ class _Checker:
         bdd = game.bdd
         res.checks.append("strategy")
         progress, n = self.progress, len(nodes)
-        # The env moves from a state depend only on the current bits ENVTRANS
+        cur = set(game.x_bits + game.y_bits)
+        # The env moves from a state depend only on the variables ENVTRANS
         # reads (on gridworlds, the obstacle's): one cofactor per their values.
-        env_bits = sorted(bdd.support(game.env_trans) & set(game.x_bits + game.y_bits))
+        support = bdd.support(game.env_trans)
+        env_index = [k for k, v in enumerate(game.variables) if not support.isdisjoint(v.bits)]
         env_moves: dict[tuple, Any] = {}
+        # Cofactors by the state's minterm, a relational product: the cubes
+        # are cached per manager, where building a bit assignment per node
+        # for ``let`` cost a third of this check.
+        cube = coder(game).cube
         for i in which:
             if progress is not None and i % 256 == 0:
                 progress(lambda: f"verify: moves of node {i} of {n}")
             if not self.good[i]:
                 continue
             node = nodes[i]
-            a = self.assignment(i)
+            state = tuple(node.state)  # (a cache key; a reader's states are tuples already)
+            here = cube(state)
             ended = self.reach and self.sat_sys(i)[0]
-            key = tuple(a[b] for b in env_bits)
+            key = tuple([state[k] for k in env_index])
             allowed_env = env_moves.get(key)
             if allowed_env is None:
-                allowed_env = env_moves[key] = bdd.let(a, game.env_trans)  # over env' bits
-            sys_ok = bdd.let(a, game.sys_trans)  # over env', sys' bits
-            legal = allowed_env & sys_ok
+                allowed_env = env_moves[key] = and_exists(bdd, game.env_trans, here, cur)  # over env' bits
             targets = [j for j in self.succs[i] if self.good[j]]
             s = bdd.false
             for j in targets:
@@ -509,15 +543,20 @@ class _Checker:
                     f"have no successor: {', '.join(examples)}{more}",
                     [i], [named(node.state)],
                 )
-            if s & ~legal != bdd.false:
+            # S <= A & SYSTRANS(L(v)), without SYSTRANS's cofactor at L(v) (the
+            # most costly operation of this loop) and without dd's ``<=``,
+            # which builds ``SYSTRANS | ~(L(v) & S)``: ``&`` with a
+            # complement only walks the small side's paths.
+            false = bdd.false
+            if (s & ~allowed_env) != false or (here & s & ~game.sys_trans) != false:
                 for j in targets:
                     c = self.primed_cube(j)
-                    if c & ~allowed_env != bdd.false:
+                    if (c & ~allowed_env) != false:
                         res.add("illegal-env",
                                 f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
                                 "ENVTRANS does not allow this env move",
                                 [i, j], [named(node.state), named(nodes[j].state)])
-                    elif c & ~sys_ok != bdd.false:
+                    elif (here & c & ~game.sys_trans) != false:
                         res.add("illegal-sys",
                                 f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
                                 "SYSTRANS does not allow this move",
@@ -1438,9 +1477,9 @@ def _nodes_in(game: Any, u: Any, strategy: Strategy) -> list[int]:
     table = _GoalTable(game, u)
     n_vars = len(game.variables)
     states = list(map(_STATE, strategy.nodes))
-    # (a state outside the domains is never in ``u``'s enumerated set; on
-    # the ``let`` path it may be misread, but such a node is re-checked
-    # anyway: it cannot match a node of the valid old automaton)
+    # (a state outside the domains may be misread either way, see
+    # _GoalTable, but such a node is re-checked anyway: it cannot match a
+    # node of the valid old automaton)
     if set(map(len, states)) == {n_vars}:
         fast = table.holding(states)
         if fast is not None:

@@ -433,3 +433,26 @@ def test_rank_moved_to_or_from_zero_outside_n_caught(patched, rank, kind):
     assert kind in full.kinds()
     assert "kept as they were" in r.checks[0]
     assert r.kinds() == full.kinds()
+
+
+@pytest.mark.parametrize("where", ["inside N", "outside N"])
+@pytest.mark.parametrize("ids", ["kept", "renumbered"])
+def test_state_outside_the_domains_caught(patched, where, ids):
+    """The obstacle column set one past its domain (X_0_c is 0..16 in 5
+    bits, so the code exists): the goal and N tables read only what the
+    states inside the domains need, and such a node must still fail, by
+    its domain, whatever it is taken to satisfy."""
+    game, changed, old, new0, region = patched
+    new = copy.deepcopy(new0) if ids == "kept" else renumbered(new0, 0)
+    inside = set(in_region(patched, new))
+    v = next(i for i, n in enumerate(new.nodes) if (i in inside) == (where == "inside N") and n.trans)
+    k = next(k for k, var in enumerate(game.variables) if var.name == "X_0_c")
+    column = game.variables[k]
+    assert column.high - column.low + 1 < 1 << len(column.bits)
+    st = list(new.nodes[v].state)
+    st[k] = column.high + 1
+    node = new.nodes[v]
+    new.nodes[v] = Node(tuple(st), node.mode, node.rgrad, node.initial, list(node.trans))
+    r = local(patched, new)
+    assert not r.ok and "domain" in r.kinds(), r.report(new)
+    assert "domain" in verify(changed, new).kinds()
