@@ -907,13 +907,15 @@ def _node_ids(trans: Any, n: int) -> bool:
         return False
 
 
-#: Below this many nodes ``verify_patch`` runs the full ``verify``: on the
-#: paper's 4x20 and 6x20 worlds, each check on a freshly compiled game, the
-#: full check of an automaton of 12-41 nodes took 0.5-1.3 ms and
-#: ``verify_local`` 0.8-2.0 ms (its fixed cost: the tables of D, N and the
-#: goals, the matching of old and new nodes); from about 60 nodes on the
-#: incremental check is the cheaper (250 nodes: 3.4 against 5.6 ms).
-LOCAL_CHECK_FROM = 48
+#: Below this many nodes ``verify_patch`` runs the full ``verify``.  On the
+#: paper's 4x20 worlds (session 12: 40 trials per density, each check on a
+#: freshly compiled game after the patch), the mean check was, with this
+#: limit at 48 / 100 / never: 1.47 / 1.40 / 1.74 ms at density 0.1, 1.16 /
+#: 1.10 / 1.17 ms at 0.3, 0.79 / 0.73 / 0.73 ms at 0.5; below about 100
+#: nodes ``verify_local``'s fixed cost (the tables of D and N, the diff of
+#: the two games) outweighs what it skips, from there on it wins (250
+#: nodes: 3.4 against 5.6 ms).
+LOCAL_CHECK_FROM = 100
 
 
 def verify_patch(
