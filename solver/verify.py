@@ -1332,10 +1332,16 @@ def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:
     among the nodes of one mode at rgrad > 0, searched forward from the
     sources without leaving their mode: on a gridworld, the path to the
     mode's goal, not the other modes' paths back to N.
+
+    When every edge out of the nodes searched strictly decreases rgrad (an
+    integer: annotation-range held), they hold no cycle at all and the SCCs are
+    not computed: on a gridworld without waiting for the obstacle, the
+    common case, that was half of this search.
     """
     nodes, succs, good = c.nodes, c.succs, c.good
     inside = bytearray(len(nodes))
     keep: list[int] = []
+    flat = False  # an edge out of a searched node whose rgrad does not decrease
     for s in sources:
         src = nodes[s]
         if inside[s] or src.rgrad == 0:
@@ -1345,13 +1351,18 @@ def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:
         keep.append(s)
         stack = [s]
         while stack:
-            for w in succs[stack.pop()]:
-                if not inside[w]:
-                    node = nodes[w]
-                    if node.mode == mode and node.rgrad != 0 and good[w]:
-                        inside[w] = 1
-                        keep.append(w)
-                        stack.append(w)
+            v = stack.pop()
+            rank = nodes[v].rgrad
+            for w in succs[v]:
+                node = nodes[w]
+                if node.rgrad >= rank:
+                    flat = True
+                if not inside[w] and node.mode == mode and node.rgrad != 0 and good[w]:
+                    inside[w] = 1
+                    keep.append(w)
+                    stack.append(w)
+    if not flat:
+        return True, len(keep)
     n_env = len(c.game.env_goals)
     for comp in strongly_connected(keep, succs):
         if len(comp) == 1 and comp[0] not in succs[comp[0]]:
