@@ -425,7 +425,7 @@ def test_verify_modes(nominal, tmp_path, mode):
 
 
 def test_report_says_the_full_check_ran_on_a_small_automaton(tmp_path):
-    """--verify incremental on an automaton under 48 nodes runs the full
+    """--verify incremental on an automaton under 100 nodes runs the full
     check (cheaper there): the report's mode and the -v line say "full"."""
     spec = write(tmp_path, "c.spc", CORRIDOR)
     a = synth(spec, tmp_path / "a.json")
