@@ -299,6 +299,7 @@ class _LocalGame:
         self._moves: Any = None
         self._region_nodes: list[int] | None = None
         self._choose: Callable[..., list[tuple[int, ...]]] | None = None
+        self._pre: dict[Any, Any] = {}  # target -> Pre'(target) & N (see pre)
         if backend_name(bdd) == "cudd":
             from dd.cudd import and_exists as rel_prod
 
@@ -307,11 +308,23 @@ class _LocalGame:
             self.rel_prod = lambda u, v, q: bdd.exist(q, u & v)
 
     def pre(self, target: Any, stats: Stats) -> Any:
-        """Pre'(X) & N, eq. (2) on the relations restricted to N."""
-        stats.pre_calls += 1
-        sys_can = self.rel_prod(self.sys, self.game.prime(target), self.yp)
-        env_escapes = self.rel_prod(self.env, ~sys_can, self.xp)
-        return self.region & ~env_escapes
+        """Pre'(X) & N, eq. (2) on the relations restricted to N.
+
+        Memoised for this N (a pure function of X here): the local
+        fixpoints ask for the same sets again, 41% of the calls on the
+        paper's gridworlds (with one env goal, each Y iteration's Pre(Y) is
+        the last X iteration's Pre(X); each mode's first Pre(Y) is
+        Pre(False)).  CUDD's computed table answers those too, but the
+        Python and dd overhead of the three products is most of a Pre on
+        these small relations.  ``stats.pre_calls`` counts the Pre
+        computed."""
+        out = self._pre.get(target)
+        if out is None:
+            stats.pre_calls += 1
+            sys_can = self.rel_prod(self.sys, self.game.prime(target), self.yp)
+            env_escapes = self.rel_prod(self.env, ~sys_can, self.xp)
+            out = self._pre[target] = self.region & ~env_escapes
+        return out
 
     def moves_at(self, state: tuple[int, ...]) -> tuple[Any, Any]:
         """(env moves, sys moves) at ``state`` (in N): cofactors over env', sys'."""
