@@ -316,11 +316,12 @@ class _LocalGame:
         the last X iteration's Pre(X); each mode's first Pre(Y) is
         Pre(False)).  CUDD's computed table answers those too, but the
         Python and dd overhead of the three products is most of a Pre on
-        these small relations.  ``stats.pre_calls`` counts the Pre
-        computed."""
+        these small relations.  ``stats.pre_calls`` counts every call, as
+        the synthesis's count does (it has no memo): the bench compares the
+        two as work done."""
+        stats.pre_calls += 1
         out = self._pre.get(target)
         if out is None:
-            stats.pre_calls += 1
             sys_can = self.rel_prod(self.sys, self.game.prime(target), self.yp)
             env_escapes = self.rel_prod(self.env, ~sys_can, self.xp)
             out = self._pre[target] = self.region & ~env_escapes
