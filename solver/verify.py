@@ -413,9 +413,16 @@ class _Checker:
     def domains(self, which: Iterable[int]) -> None:
         res, nodes, names = self.res, self.nodes, self.names
         res.checks.append("domains")
+        n = len(names)
+        ranges = [range(v.low, v.high + 1) for v in self.game.variables]
+        ints = {int}
         for i in which:
             st = nodes[i].state
-            if len(st) != len(names):
+            # The common case at C speed: exactly ints (``range`` would take
+            # 1.0 and True), each in its domain.
+            if len(st) == n and ints >= set(map(type, st)) and all(map(range.__contains__, ranges, st)):
+                continue
+            if len(st) != n:
                 self.good[i] = False
                 res.add("domain", f"state has {len(st)} values, expected {len(names)}", [i])
                 continue
@@ -510,6 +517,18 @@ class _Checker:
         # are cached per manager, where building a bit assignment per node
         # for ``let`` cost a third of this check.
         cube = coder(game).cube
+        # With at most 2**12 env valuations, each key's allowed env moves are
+        # listed once, and coverage and the env side of legality are set
+        # comparisons with the successors' env values (no BDD operation).
+        n_env = len(game.env_vars)
+        listing = MintermEnumerator(bdd, game.xp_bits) if len(game.xp_bits) <= 12 else None
+        fields, off = [], 0
+        for v in game.env_vars:
+            fields.append((off, (1 << len(v.pbits)) - 1, v.low))
+            off += len(v.pbits)
+        env_names = [v.name for v in game.env_vars]
+        xp = set(game.xp_bits)
+        false, sys_trans = bdd.false, game.sys_trans
         for i in which:
             if progress is not None and i % 256 == 0:
                 progress(lambda: f"verify: moves of node {i} of {n}")
@@ -520,22 +539,34 @@ class _Checker:
             here = cube(state)
             ended = self.reach and self.sat_sys(i)[0]
             key = tuple([state[k] for k in env_index])
-            allowed_env = env_moves.get(key)
-            if allowed_env is None:
-                allowed_env = env_moves[key] = and_exists(bdd, game.env_trans, here, cur)  # over env' bits
+            allowed = env_moves.get(key)
+            if allowed is None:
+                a = and_exists(bdd, game.env_trans, here, cur)  # over env' bits
+                listed = None if listing is None or not bdd.support(a) <= xp else frozenset(
+                    tuple([low + ((code >> o) & mask) for o, mask, low in fields]) for code in listing.codes(a))
+                allowed = env_moves[key] = (a, listed)
+            allowed_env, listed = allowed
             targets = [j for j in self.succs[i] if self.good[j]]
-            s = bdd.false
+            s = false
             for j in targets:
                 s |= self.primed_cube(j)
-            missing = bdd.false if ended else allowed_env & ~bdd.exist(game.yp_bits, s)
-            if missing != bdd.false:
-                env_names = [v.name for v in game.env_vars]
-                examples = []
-                for m in bdd.pick_iter(missing, care_vars=game.xp_bits):
-                    examples.append(_fmt_state(dict(zip(env_names, game.decode_env(m, primed=True)))))
-                    if len(examples) == 3:
-                        break
-                total = int(round(bdd.count(missing, nvars=len(game.xp_bits)))) if game.xp_bits else 1
+            if listed is not None:
+                offered = {tuple(nodes[j].state[:n_env]) for j in targets}
+                absent = sorted(listed - offered) if not ended else []
+                total = len(absent)
+                examples = [_fmt_state(dict(zip(env_names, e))) for e in absent[:3]]
+                env_ok = offered <= listed
+            else:
+                missing = false if ended else allowed_env & ~bdd.exist(game.yp_bits, s)
+                examples, total = [], 0
+                if missing != false:
+                    for m in bdd.pick_iter(missing, care_vars=game.xp_bits):
+                        examples.append(_fmt_state(dict(zip(env_names, game.decode_env(m, primed=True)))))
+                        if len(examples) == 3:
+                            break
+                    total = int(round(bdd.count(missing, nvars=len(game.xp_bits))))
+                env_ok = (s & ~allowed_env) == false
+            if total:
                 more = f" (and {total - len(examples)} more)" if total > len(examples) else ""
                 res.add(
                     "missing-move",
@@ -547,16 +578,16 @@ class _Checker:
             # most costly operation of this loop) and without dd's ``<=``,
             # which builds ``SYSTRANS | ~(L(v) & S)``: ``&`` with a
             # complement only walks the small side's paths.
-            false = bdd.false
-            if (s & ~allowed_env) != false or (here & s & ~game.sys_trans) != false:
+            if not env_ok or (here & s & ~sys_trans) != false:
                 for j in targets:
                     c = self.primed_cube(j)
-                    if (c & ~allowed_env) != false:
+                    if (tuple(nodes[j].state[:n_env]) not in listed if listed is not None
+                            else (c & ~allowed_env) != false):
                         res.add("illegal-env",
                                 f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
                                 "ENVTRANS does not allow this env move",
                                 [i, j], [named(node.state), named(nodes[j].state)])
-                    elif (here & c & ~game.sys_trans) != false:
+                    elif (here & c & ~sys_trans) != false:
                         res.add("illegal-sys",
                                 f"{_fmt_state(named(node.state))} -> {_fmt_state(named(nodes[j].state))}: "
                                 "SYSTRANS does not allow this move",
