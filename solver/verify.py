@@ -1102,6 +1102,10 @@ def verify_local(
         match: list[int | None] = [None if k in dup_old or k in dup_new else get(k) for k in new_keys]
     else:
         match = [get(k) for k in new_keys]
+    # A state of True or 1.0 where the old node's has 1 matches it, but fails
+    # the domain check: such a node is not matched, so it is re-checked.
+    for v in compress(range(len(new)), map(operator.not_, map(_exact, map(_STATE, new)))):
+        match[v] = None
 
     old_trans = list(map(_TRANS, old))
     old_succs = old_trans if _all_node_ids(old_trans, n_old) else [
@@ -1191,6 +1195,15 @@ def verify_local(
     return c.res
 
 
+_INTS = frozenset((int,))
+
+
+def _exact(state) -> bool:
+    """Every value of ``state`` is an int (not a bool, a float or anything
+    else equal to one), at C speed."""
+    return _INTS.issuperset(map(type, state))
+
+
 def _changed_ids(new: list, old: list) -> list[int]:
     """Ids whose node is not the old automaton's own Node object at that id
     (in a few passes at C speed), and the ids past the old automaton's end."""
@@ -1237,7 +1250,10 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     for v in changed:
         if v < n_old:
             a, b = old[v], new[v]
-            if a.state == b.state and a.mode == b.mode and a.initial == b.initial and a.trans == b.trans:
+            # (_exact: a state of True or 1.0 where the old one has 1 is equal,
+            # but fails the domain check, so it must be re-checked)
+            if (a.state == b.state and _exact(b.state) and a.mode == b.mode and a.initial == b.initial
+                    and a.trans == b.trans):
                 ra, rb = a.rgrad, b.rgrad
                 if ra == rb:
                     continue

@@ -456,3 +456,23 @@ def test_state_outside_the_domains_caught(patched, where, ids):
     r = local(patched, new)
     assert not r.ok and "domain" in r.kinds(), r.report(new)
     assert "domain" in verify(changed, new).kinds()
+
+
+@pytest.mark.parametrize("value", [True, 1.0])
+@pytest.mark.parametrize("ids", ["kept", "renumbered"])
+def test_state_equal_to_the_old_one_but_not_an_int_caught(patched, value, ids):
+    """A fresh node outside N whose state has True or 1.0 where the old
+    node's has 1: equal in Python, so it looked unchanged (found by a review
+    in session 12), but the full verify rejects it by its domain."""
+    game, changed, old, new0, region = patched
+    new = copy.deepcopy(new0) if ids == "kept" else renumbered(new0, 1)
+    inside = set(in_region(patched, new))
+    v, k = next((i, k) for i, n in enumerate(new.nodes) if i not in inside for k, x in enumerate(n.state) if x == 1)
+    node = new.nodes[v]
+    st = list(node.state)
+    st[k] = value
+    new.nodes[v] = Node(tuple(st), node.mode, node.rgrad, node.initial, list(node.trans))
+    assert "domain" in verify(changed, new).kinds()
+    r = local(patched, new)
+    assert r.checks[0].startswith("incremental:"), r.checks[0]
+    assert not r.ok and "domain" in r.kinds(), r.report(new)
