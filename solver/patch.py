@@ -283,20 +283,39 @@ class _LocalGame:
     relational products of the local fixpoint only see N's moves.
     """
 
-    def __init__(self, changed: Game, region: Any, region_states: list[tuple[int, ...]] | None):
+    def __init__(self, changed: Game, region: Any, region_states: list[tuple[int, ...]] | None,
+                 grown_from: "_LocalGame | None" = None):
         self.game = changed
         self.bdd = bdd = changed.bdd
         self.coder: StateCoder = coder(changed)
         self.region = region
         self.region_states = region_states
-        self.env = changed.env_trans & region
-        self.sys = changed.sys_trans & region
+        self._moves: Any = None
+        self._post: Any = None
+        smaller = grown_from.region if grown_from is not None else None
+        if smaller is not None and (smaller & ~region) == bdd.false:
+            # A growth step: only the states N gained are restricted anew
+            # (on a 32x40 world grown 19 times, the full restriction of
+            # each step was 1 ms, 30% of the step's local problems).  The
+            # old and new parts lie on disjoint states, so the moves and
+            # their post-image are unions of the parts' too.
+            gained = region & ~smaller
+            env_new, sys_new = changed.env_trans & gained, changed.sys_trans & gained
+            self.env = grown_from.env | env_new
+            self.sys = grown_from.sys | sys_new
+            if grown_from._moves is not None:
+                new_moves = env_new & sys_new
+                self._moves = grown_from._moves | new_moves
+                if grown_from._post is not None:
+                    self._post = grown_from._post | self._post_of(new_moves)
+        else:
+            self.env = changed.env_trans & region
+            self.sys = changed.sys_trans & region
         self.env_goals = env_goals_or_true(changed)
         self.false = bdd.false
         self.xp, self.yp = set(changed.xp_bits), set(changed.yp_bits)
         self.cur = set(changed.x_bits + changed.y_bits)
         self._succ: MintermEnumerator | None = None
-        self._moves: Any = None
         self._region_nodes: list[int] | None = None
         self._choose: Callable[..., list[tuple[int, ...]]] | None = None
         self._pre: dict[Any, Any] = {}  # target -> Pre'(target) & N (see pre)
@@ -365,6 +384,16 @@ class _LocalGame:
         if self._moves is None:
             self._moves = self.env & self.sys
         return self._moves
+
+    def post(self) -> Any:
+        """The states the moves of N enter (current bits)."""
+        if self._post is None:
+            self._post = self._post_of(self.moves())
+        return self._post
+
+    def _post_of(self, moves: Any) -> Any:
+        game = self.game
+        return game.unprime(self.bdd.exist(game.x_bits + game.y_bits, moves))
 
     def least_rank_relation(self, upto_primed: list[Any], states: Any) -> Any:
         """The moves of the local game into the least rank reachable, for every
@@ -526,8 +555,8 @@ def _grow(game: Game, local: _LocalGame, index: _Index, affected_states: Any) ->
     1.5e3 states into 4.8e4 on a 16x40 world.  When this N stops growing it
     is closed under successors, so the local problem is as large as it gets
     for the entries it has."""
-    bdd, region = game.bdd, local.region
-    post = game.unprime(bdd.exist(game.x_bits + game.y_bits, local.moves()))
+    region = local.region
+    post = local.post()
     nodes, preds = index.nodes, index.preds
     pred_states = {nodes[u].state for v in local.nodes_in_region(index) for u in preds[v]}
     return (region | post | local.coder.states_bdd(pred_states) | affected_states) & game.care
@@ -704,7 +733,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
         region = bigger
         # The grown N is known only as a BDD: nodes_in enumerates whichever
         # side is smaller (N's states or the automaton's nodes).
-        local = _LocalGame(changed, region, None)
+        local = _LocalGame(changed, region, None, grown_from=local)
         steps += 1
     report.grow_steps = steps
     report.n_states_final = game.count(region)

@@ -836,3 +836,26 @@ def test_a_session_can_freeze_the_heap_for_online_use():
         assert not any(id(n) in collected for n in session.strategy.nodes)
     finally:
         gc.unfreeze()
+
+
+def test_grown_local_game_restricts_only_what_n_gained():
+    """A growth step builds the local game from the smaller one (only the
+    states N gained are restricted anew): its relations, moves and
+    post-image are those of the local game built from scratch on the grown N."""
+    from gr1patch.solver.changes import neighbourhood_bdd
+    from gr1patch.solver.patch import _LocalGame
+
+    spec = parse_spec((EXAMPLES / "gridworld.spc").read_text(), "gridworld.spc")
+    game = compile_spec(spec)
+    changes = parse_edc((EXAMPLES / "gridworld-block.edc").read_text(), spec, "gridworld-block.edc")
+    changed = apply_changes(game, changes)
+    small = _LocalGame(changed, neighbourhood_bdd(game, changes) & game.care, None)
+    small.post()  # so that the grown game takes moves and post-image over too
+    for _ in range(2):
+        region = (small.region | small.post()) & game.care
+        assert region != small.region
+        grown = _LocalGame(changed, region, None, grown_from=small)
+        fresh = _LocalGame(changed, region, None)
+        assert (grown.env, grown.sys, grown.moves(), grown.post()) == (
+            fresh.env, fresh.sys, fresh.moves(), fresh.post())
+        small = grown
