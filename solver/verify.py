@@ -415,12 +415,11 @@ class _Checker:
         res.checks.append("domains")
         n = len(names)
         ranges = [range(v.low, v.high + 1) for v in self.game.variables]
-        ints = {int}
         for i in which:
             st = nodes[i].state
             # The common case at C speed: exactly ints (``range`` would take
             # 1.0 and True), each in its domain.
-            if len(st) == n and ints >= set(map(type, st)) and all(map(range.__contains__, ranges, st)):
+            if len(st) == n and _exact(st) and all(map(range.__contains__, ranges, st)):
                 continue
             if len(st) != n:
                 self.good[i] = False
