@@ -76,6 +76,9 @@ def check_output_path(path: str | None) -> None:
     target = Path(path)
     if target.is_dir():
         raise InputError("cannot write the output: it is a directory", path)
+    if path.endswith(("/", os.sep)):  # (Path drops the slash: it would become a file's name)
+        raise InputError("cannot write the output: the name ends with '/' (a directory's); "
+                         "expected a file name", path)
     directory = target.parent if str(target.parent) else Path(".")
     if directory.exists() and not directory.is_dir():
         raise InputError(f"cannot write the output: {str(directory)!r} is not a directory", path)
@@ -101,6 +104,7 @@ def write_outputs(outputs: list[tuple[str | bytes, str | None]]) -> None:
     devices = [(data, target) for data, target in files if target.exists() and not target.is_file()]
     regular = [(data, target) for data, target in files if not target.exists() or target.is_file()]
     temps: list[tuple[str, Path]] = []
+    target: Path | None = None
     try:
         for data, target in regular:
             directory = target.parent if str(target.parent) else Path(".")
@@ -114,16 +118,22 @@ def write_outputs(outputs: list[tuple[str | bytes, str | None]]) -> None:
             os.chmod(tmp, 0o666 & ~umask)
         for tmp, target in temps:
             os.replace(tmp, target)
-    except BaseException:
+    except BaseException as e:
         for tmp, _ in temps:
             try:
                 os.unlink(tmp)
             except OSError:
                 pass
+        if isinstance(e, OSError) and target is not None:
+            # (named after the output, not the temp file beside it)
+            raise InputError(f"cannot write the output: {e.strerror or e}", str(target)) from None
         raise
     for data, target in devices:
-        with open(target, "wb") as f:
-            f.write(data)
+        try:
+            with open(target, "wb") as f:
+                f.write(data)
+        except OSError as e:
+            raise InputError(f"cannot write the output: {e.strerror or e}", str(target)) from None
     for data in stdout:
         click.echo(data, nl=isinstance(data, str) and not data.endswith("\n"))
 

@@ -213,6 +213,8 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         "time": t_verify,
     }
     if report is not None:
+        if report.nodes_input != report.nodes_before:
+            click.echo(f"{name}: note: its {report.nodes_input} nodes became {report.merge_note()}", err=True)
         report.timings["verify"] = t_verify
         report.timings["command total"] = time.perf_counter() - t0
         for line in report.lines():

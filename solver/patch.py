@@ -145,6 +145,10 @@ class PatchReport:
     grow_steps: int = 0
     modes: list[ModeReport] = field(default_factory=list)
     nodes_before: int = 0
+    # The input automaton's nodes: more than nodes_before when several of one
+    # (state, mode) were merged, or unreachable ones dropped, first
+    # (one_node_per_key; never in our own automata).
+    nodes_input: int = 0
     nodes_after: int = 0
     nodes_removed: int = 0
     nodes_added: int = 0
@@ -181,6 +185,7 @@ class PatchReport:
             },
             "modes": [dict(vars(m)) for m in self.modes],
             "nodes": {
+                "input": self.nodes_input,
                 "before": self.nodes_before,
                 "after": self.nodes_after,
                 "removed": self.nodes_removed,
@@ -199,6 +204,11 @@ class PatchReport:
             "unchanged": self.unchanged,
             "timings": self.timings,
         }
+
+    def merge_note(self) -> str:
+        """What ``one_node_per_key`` did to the input, in words."""
+        return (f"{self.nodes_before} after merging the nodes of one state and mode and dropping "
+                f"those no initial node reaches, before patching")
 
     def lines(self) -> list[str]:
         out = [
@@ -221,6 +231,8 @@ class PatchReport:
                 f"m* {m.m_star}, shift {m.shift}, local iterations {m.local_iterations}, "
                 f"nodes replaced {m.replaced}, added {m.added}"
             )
+        if self.nodes_input != self.nodes_before:
+            out.append(f"input: {self.nodes_input} nodes, {self.merge_note()}")
         out.append(
             f"nodes: {self.nodes_before} -> {self.nodes_after} "
             f"(removed {self.nodes_removed}, added {self.nodes_added}); Pre calls {self.pre_calls}"
@@ -591,6 +603,7 @@ def patch(
     init = InitMode(init)  # (its value, a str, must mean the same)
     if progress is not None:
         progress(lambda: f"patch: indexing the strategy ({len(strategy.nodes):,} nodes)")
+    n_input = len(strategy.nodes)
     strategy = one_node_per_key(strategy)
     index = _Index(strategy)
     # Part of the patch's time (report "index", in "total"), which a
@@ -598,6 +611,7 @@ def patch(
     indexing = time.perf_counter() - t_start
     result, changed, report = _patch(game, strategy, index, changes, max_grow, init, check, progress,
                                      t_start, indexing)
+    report.nodes_input = n_input
     return result, changed, report
 
 
@@ -625,7 +639,8 @@ def _quiet(message: Callable[[], str]) -> None:
 
 
 def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, progress, indexing=None):
-    report = PatchReport(changes=len(changes.changes), nodes_before=len(index.nodes))
+    report = PatchReport(changes=len(changes.changes), nodes_before=len(index.nodes),
+                         nodes_input=len(index.nodes))
     if indexing is not None:
         report.timings["index"] = indexing
     t_setup = time.perf_counter()

@@ -545,3 +545,25 @@ def test_commands_exit_without_cudd_complaining(tmp_path):
                             *map(str, args)], capture_output=True, text=True, timeout=120)
         assert r.returncode == 0, (args, r.stderr)
         assert "referenced" not in r.stderr and "Exception ignored" not in r.stderr, (args, r.stderr)
+
+
+def test_duplicate_nodes_of_the_input_are_merged_and_said(nominal, tmp_path):
+    """Two nodes of one state and mode in the input (a valid automaton):
+    the patch merges them first, says so on stderr, and the report counts
+    the input's nodes apart from those it patched."""
+    data = json.loads(Path(nominal).read_text())
+    nodes = data["nodes"]
+    first = next(k for k in nodes if any(k in n["trans"] for n in nodes.values()))
+    nodes["dup"] = dict(nodes[first], trans=list(nodes[first]["trans"]), initial=False)
+    pred = next(k for k, n in nodes.items() if first in n["trans"] and k != "dup")
+    nodes[pred]["trans"] = ["dup" if t == first else t for t in nodes[pred]["trans"]]
+    dup = tmp_path / "dup.json"
+    dup.write_text(json.dumps(data))
+    assert run(["verify", SPEC, dup]).exit_code == 0
+    rep = tmp_path / "r.json"
+    r = run(["patch", SPEC, "-a", dup, "-e", EDC, "-o", tmp_path / "p.json", "--report", rep])
+    assert r.exit_code == 0, r.output
+    counts = json.loads(rep.read_text())["nodes"]
+    assert counts["input"] == len(nodes) == counts["before"] + 1
+    assert counts["before"] - counts["removed"] + counts["added"] == counts["after"]
+    assert f"dup.json: note: its {len(nodes)} nodes became {counts['before']} after merging" in r.output

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -460,6 +461,25 @@ def test_cli_output_under_a_file_or_empty_says_why(tmp_path):
     assert r.exit_code == 2 and f"{str(tmp_path / 'afile')!r} is not a directory" in r.output
     r = run(["synth", str(spec), "-o", ""])
     assert r.exit_code == 2 and "gr1patch: error: cannot write the output: the file name is empty" in r.output
+
+
+def test_cli_output_name_ending_in_a_slash_is_exit_2(tmp_path):
+    """``-o s.json/`` (a directory's name that does not exist) wrote a file
+    ``s.json`` before session 12: Path drops the slash."""
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    r = run(["synth", str(spec), "-o", str(tmp_path / "s.json") + "/"])
+    assert r.exit_code == 2 and "the name ends with '/'" in r.output, r.output
+    assert not (tmp_path / "s.json").exists()
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/full"), reason="needs /dev/full (Linux)")
+def test_cli_write_error_names_the_output_not_its_temp_file(tmp_path):
+    spec = tmp_path / "c.spc"
+    spec.write_text(COUNTER)
+    r = run(["synth", str(spec), "-o", "/dev/full"])
+    assert r.exit_code == 2
+    assert "/dev/full: error: cannot write the output: No space left on device" in r.output, r.output
 
 
 def test_cli_output_into_missing_directory_is_exit_2(tmp_path):
