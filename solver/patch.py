@@ -277,13 +277,18 @@ class _Lost:
 
 
 def _outside(c: StateCoder, region: Any, nodes: list[Node], U: dict[int, list[int]],
-             goal_nodes: Iterable[int]) -> _Lost:
-    """Which affected node lies outside N, named with its goal mode."""
+             goal_nodes: Iterable[int], affected: set[int] | frozenset = frozenset()) -> _Lost:
+    """Which node of U (or goal node to repair) lies outside N, named with
+    its goal mode; ``affected``: the nodes Cond1/Cond2 gave, the others
+    were added when a local problem was lost (re-planned)."""
     candidates = [(m, v) for m, vs in sorted(U.items()) for v in vs] + [(nodes[v].mode, v) for v in goal_nodes]
     for mode, v in candidates:
         if (c.cube(nodes[v].state) & region) == c.false:
-            return _Lost(f"goal mode {mode}: affected node {v} (state {' '.join(map(str, nodes[v].state))}) "
-                         "lies outside N")
+            state = " ".join(map(str, nodes[v].state))
+            if affected and v not in affected:
+                return _Lost(f"goal mode {mode}: node {v} (state {state}) lies outside N and must be "
+                             "re-planned: it leads where the local problem is lost")
+            return _Lost(f"goal mode {mode}: affected node {v} (state {state}) lies outside N")
     return _Lost("an affected node lies outside N")
 
 
@@ -708,7 +713,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
                 locals_ = failure
                 break
         else:
-            failure = _outside(c, region, nodes, U, goal_nodes)
+            failure = _outside(c, region, nodes, U, goal_nodes, affected)
         bigger = None if max_grow is not None and steps >= max_grow else _grow(changed, local, index, affected_states)
         if bigger is None or bigger == region:
             # Last resorts on this N, before failing (module docstring):

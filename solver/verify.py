@@ -1189,7 +1189,7 @@ def verify_local(
     c.res.checks.insert(
         0,
         f"incremental: {len(touched)} of {len(new)} node(s) re-checked "
-        f"({len(in_region)} in N), {edges_checked} edge(s), objective on {examined} node-goal pair(s)",
+        f"({len(in_region)} in the N given), {edges_checked} edge(s), objective on {examined} node-goal pair(s)",
     )
     return c.res
 
@@ -1358,7 +1358,7 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
         where = f"objective on {examined} node-goal pair(s)"
     real.checks.insert(
         0,
-        f"incremental: {len(touched)} of {m} node(s) re-checked ({len(in_region)} in N), "
+        f"incremental: {len(touched)} of {m} node(s) re-checked ({len(in_region)} in the N given), "
         f"{edges_checked} edge(s), {where}; {m - len(rewritten)} node(s) kept as they were"
         + (f" ({len(shift)} re-ranked)" if shift else ""),
     )

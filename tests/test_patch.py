@@ -859,3 +859,19 @@ def test_grown_local_game_restricts_only_what_n_gained():
         assert (grown.env, grown.sys, grown.moves(), grown.post()) == (
             fresh.env, fresh.sys, fresh.moves(), fresh.post())
         small = grown
+
+
+def test_node_outside_n_to_re_plan_is_not_called_affected():
+    """With --max-grow 0, a lost local problem makes its entries'
+    predecessors re-planned; one outside N was reported as an "affected
+    node" (a QA finding): the message now says why it must change."""
+    world = gw.gridworld(4, 20, 0.3, 0, is_realizable=gw.solver_realizable)
+    text = gw.world_spec(world)
+    spec = parse_spec(text, "<world>")
+    game = compile_spec(spec)
+    nominal = synthesize(game).strategy
+    b = gw.block(world, nominal, 0, radius=1, spec_text=text, is_realizable=gw.solver_realizable)
+    with pytest.raises(PatchError, match=r"goal mode \d+: node \d+ \(state [\d ]+\) lies outside N and must be "
+                                         r"re-planned: it leads where the local problem is lost"):
+        patch(game, nominal, parse_edc(b.edc_text, spec, "<block>"), max_grow=0, check=False)
+    patch(game, nominal, parse_edc(b.edc_text, spec, "<block>"))  # with growth it patches
