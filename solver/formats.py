@@ -482,15 +482,16 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         line, col = at_key(key, within, occurrence) if key is not None else locate(node_id, occurrence)
         raise InputError(msg, file, line, col, text if line else None)
 
+    # Where the top-level value starts: a missing key is reported there.
+    start = len(text) - len(text.lstrip())
+    top = (text.count("\n", 0, start) + 1, start - (text.rfind("\n", 0, start) + 1) + 1)
     if not isinstance(data, dict):
-        start = len(text) - len(text.lstrip())
-        line = text.count("\n", 0, start) + 1
         raise InputError(f"expected a JSON object at the top level, found {type(data).__name__}", file,
-                         line, start - (text.rfind("\n", 0, start) + 1) + 1, text)
+                         *top, text)
     for key in ("version", "ENV", "SYS", "nodes"):
         if key not in data:
-            err(f'missing key "{key}" in the top-level object '
-                '(expected "version", "ENV", "SYS", "nodes")')
+            raise InputError(f'missing key "{key}" in the top-level object '
+                             '(expected "version", "ENV", "SYS", "nodes")', file, *top, text)
     if _duplicates(data):
         err(f'duplicate top-level key "{_duplicates(data)[0]}"', key=_duplicates(data)[0])
     if not _is_int(data["version"]) or data["version"] != 1:

@@ -342,6 +342,9 @@ def test_json_missing_keys():
     raises(delete_key(("nodes", "1"), "mode"), 'nodes."1": missing key "mode"')
     raises(delete_key(("nodes", "1"), "trans"), 'nodes."1": missing key "trans"')
     raises(delete_key((), "SYS"), 'missing key "SYS"')
+    # at the top-level object, whose place is known (it had no line before session 12)
+    e = raises('\n  {"ENV": [], "SYS": [], "nodes": {}}', 'missing key "version"')
+    assert (e.line, e.column) == (2, 3)
     raises(delete_key((), "nodes"), 'missing key "nodes"')
 
 
