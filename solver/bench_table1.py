@@ -4,7 +4,7 @@ Per trial (seed ``s``): a realizable gridworld (:func:`gridworld`, seed
 ``s``), its nominal strategy (:func:`synthesize`), a new static obstacle on a
 visited cell (:func:`block`, seed ``s``, radius 1: the paper's 3x3 N), then
 two ways to a strategy for the changed spec, each timed in-process with
-``time.perf_counter`` (median of ``repeat`` runs):
+``time.perf_counter`` (median of ``repeat`` runs, each after ``gc.collect()``):
 
 - **global**: ``parse_spec(changed) + compile_spec + synthesize``;
 - **patch**: ``parse_spec(original) + compile_spec + parse_edc + patch``
@@ -46,6 +46,7 @@ counted and listed with their seed, never dropped.
 from __future__ import annotations
 
 import csv
+import gc
 import math
 import statistics
 import tempfile
@@ -185,8 +186,16 @@ CSV_FIELDS = [f.name for f in fields(Trial)]
 
 def _median_runs(fn: Callable[[], dict], repeat: int) -> dict:
     """Run ``fn`` (returning phase times and a result) ``repeat`` times; the
-    run with the median total, plus per-phase medians."""
-    runs = [fn() for _ in range(max(1, repeat))]
+    run with the median total, plus per-phase medians.
+
+    Each run starts right after a full collection of Python's cyclic
+    garbage collector (outside the timer): otherwise a collection that the
+    garbage of earlier trials triggers lands in whichever timed region is
+    running, and one 3 ms patch in a few dozen was timed at 100-400 ms."""
+    runs = []
+    for _ in range(max(1, repeat)):
+        gc.collect()
+        runs.append(fn())
     runs.sort(key=lambda r: r["total"])
     chosen = dict(runs[(len(runs) - 1) // 2])
     for key in runs[0]:
@@ -564,8 +573,8 @@ def format_report(results: list[Trial], repeat: int = 1, blocks: str = "realizab
     out.append(f"World draws: {sum(t.world_draws for t in results)} random worlds drawn for "
                f"{len(results)} trials (column 'draws'); gridworld() rejects a draw whose goals the robot "
                "cannot reach or that is unrealizable, and each redraw draws again.")
-    out.append(f"Times: time.perf_counter, in-process, median of {repeat} run(s) per trial; "
-               "'checked': the patch's own check of its result (verify_patch) is timed; "
+    out.append(f"Times: time.perf_counter, in-process, median of {repeat} run(s) per trial, each run "
+               "after a full garbage collection (not timed); 'checked': the patch's own check of its result (verify_patch) is timed; "
                "both results are then verified in full against the changed spec (not timed).")
     failed = [t for t in results if not t.ok]
     refused = sum(1 for t in failed if _was_refused(t))
