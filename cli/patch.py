@@ -166,8 +166,11 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
 
     # Never write an invalid strategy.
     check_mode = verify_mode
-    if check_mode == "incremental" and (fallback_nodes is not None or not verified_input):
-        check_mode = "full"  # a new automaton, or an unverified input: nothing to compare with
+    reason = None  # why the full check ran where the incremental one was asked for
+    if check_mode == "incremental" and fallback_nodes is not None:
+        check_mode, reason = "full", "a globally resynthesized automaton: no earlier one to compare with"
+    elif check_mode == "incremental" and not verified_input:
+        check_mode, reason = "full", "the input strategy was not checked (--no-verify): nothing to compare with"
     t2 = time.perf_counter()
     outcome = None
     if check_mode == "full":
@@ -183,8 +186,11 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         # verify_patch ran the full check (a small automaton, or a change that is not local)
         check_mode = "full"
         what = outcome.checks[0].removeprefix("full ")
+        reason = what.strip("()")
     elif outcome is not None:
         what = outcome.checks[0].removeprefix("incremental: ") if check_mode == "incremental" else "all nodes"
+        if reason is not None:
+            what += f" ({reason})"
     if outcome is not None:
         log(verbose, f"verify ({check_mode}): {what}; {t_verify:.4f} s")
         if not outcome.ok:
@@ -208,6 +214,7 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         "input": input_check,
         "mode": check_mode,
         "requested": verify_mode,
+        "reason": reason,
         "ok": None if outcome is None else outcome.ok,
         "checks": [] if outcome is None else outcome.checks,
         "time": t_verify,

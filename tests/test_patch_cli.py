@@ -414,7 +414,7 @@ def test_verify_modes(nominal, tmp_path, mode):
     assert r.exit_code == 0, r.output
     assert verifies(BLOCKED.read_text(), out)
     v = json.loads(rep.read_text())["verify"]
-    assert v["mode"] == mode
+    assert v["mode"] == mode and v["reason"] is None
     if mode == "none":
         assert v["ok"] is None and "skipped" in r.output
     else:
@@ -436,6 +436,7 @@ def test_report_says_the_full_check_ran_on_a_small_automaton(tmp_path):
     v = json.loads(rep.read_text())["verify"]
     assert (v["mode"], v["requested"]) == ("full", "incremental")
     assert v["checks"][0].startswith("full (a small automaton")
+    assert v["reason"].startswith("a small automaton")
     assert "gr1patch: verify (full): (a small automaton" in r.output
 
 
@@ -443,7 +444,9 @@ def test_incremental_verify_is_full_without_a_verified_input(nominal, tmp_path):
     rep = tmp_path / "r.json"
     r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "--no-verify", "--report", rep])
     assert r.exit_code == 0, r.output
-    assert json.loads(rep.read_text())["verify"]["mode"] == "full"
+    v = json.loads(rep.read_text())["verify"]
+    assert (v["mode"], v["requested"]) == ("full", "incremental")
+    assert "not checked (--no-verify)" in v["reason"]
 
 
 @pytest.mark.parametrize("mode", ["full", "incremental"])
@@ -478,6 +481,7 @@ def test_fallback_resynthesizes_when_no_local_patch(nominal, tmp_path):
     assert data["fallback"]["resynthesized"] is True
     assert data["fallback"]["nodes"] == len(strategy_of(out, BLOCKED.read_text()).nodes)
     assert data["verify"]["mode"] == "full" and data["verify"]["ok"] is True
+    assert data["verify"]["reason"].startswith("a globally resynthesized automaton")
 
 
 def test_fallback_whose_strategy_would_be_too_large_says_so(nominal, tmp_path, monkeypatch):
