@@ -5,18 +5,10 @@ from __future__ import annotations
 import gc
 import os
 import sys
-from importlib.metadata import PackageNotFoundError, version
 
 import click
 
 from .common import EXIT_BAD_INPUT, EXIT_NEGATIVE
-
-
-def _version() -> str:
-    try:
-        return version("gr1patch")
-    except PackageNotFoundError:
-        return "unknown"
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
@@ -26,7 +18,7 @@ def _version() -> str:
                     "(default ~/.cache/gr1patch); "
                     "GR1PATCH_TRACEBACK=1: a traceback on an internal error.  "
                     "Exit codes: 0 success, 1 a negative answer, 2 bad input, 3 unrealizable.")
-@click.version_option(_version(), "--version", prog_name="gr1patch")
+@click.version_option(None, "--version", package_name="gr1patch", prog_name="gr1patch")
 def cli() -> None:
     """GR(1) synthesis for gr1c-style specifications, with local strategy patching."""
 
