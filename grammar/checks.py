@@ -16,8 +16,9 @@ Errors (``SpecError``, exit code 2), each naming section, line and column:
   ``ONE_SIDE_INIT`` at most one of ENVINIT/SYSINIT may be non-empty;
 - Booleans versus integers.  A Boolean variable is treated as having the
   domain ``[0,1]``: it may be compared with 0 or 1 (``x = 1`` means ``x``,
-  ``x != 1`` means ``!x``; any comparison operator is allowed), and a
-  comparison of a Boolean with any other number is an error.  An integer
+  ``x != 1`` means ``!x``; any comparison operator is allowed); with any
+  other number the comparison is legal and constant (a warning, below), as
+  FORMATS.md says of every comparison outside the domain.  An integer
   variable used bare as a formula (``y`` with ``y [0,4]``) is an error: it
   must be compared with a number;
 - more than one ``<>`` goal, ``<>`` mixed with ``[]<>`` in SYSGOAL, or
@@ -25,12 +26,14 @@ Errors (``SpecError``, exit code 2), each naming section, line and column:
 
 Warnings (in ``Spec.warnings``, exit code 0): a formula that mixes ``&`` and
 ``|`` at one level without parentheses (gr1c reads them left to right, so
-``a | b & c`` is ``(a | b) & c``), and a comparison of an integer with a
-number outside the variable's domain (legal; it just evaluates accordingly).
+``a | b & c`` is ``(a | b) & c``), and a comparison of a variable with a
+number outside its domain (legal; it just evaluates accordingly, a Boolean
+as 0 or 1, and the warning says to which constant).
 """
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, replace
 
 from .ast import Cmp, Const, Expr, InitMode, Nary, Not, Pos, Spec, Var, Variable, fold, walk
@@ -159,25 +162,26 @@ def _check_formula(
                 node.pos,
                 text,
             )
-        if isinstance(node, Cmp):
-            if v.is_bool and node.value not in (0, 1):
-                raise _err(
-                    f"'{name}' is Boolean: it can be compared only with 0 or 1, found "
-                    f"{shown}{node.op}{node.value}",
-                    node.pos,
+        if isinstance(node, Cmp) and not (v.low <= node.value <= v.high):
+            # Legal (FORMATS.md: it evaluates accordingly), and for a Boolean
+            # as its value 0 or 1; the comparison is then the same for every
+            # value of the domain, which the warning says.
+            holds = _COMPARE[node.op](v.low, node.value)
+            domain = "{0,1} of Boolean" if v.is_bool else f"[{v.low},{v.high}] of"
+            warnings.append(
+                warning(
+                    f"{shown}{node.op}{node.value} compares with {node.value}, outside the "
+                    f"domain {domain} '{name}': always {'true' if holds else 'false'}",
+                    node.pos.file,
+                    node.pos.line,
+                    node.pos.column,
                     text,
                 )
-            if not v.is_bool and not (v.low <= node.value <= v.high):
-                warnings.append(
-                    warning(
-                        f"{shown}{node.op}{node.value} compares with {node.value}, outside the "
-                        f"domain [{v.low},{v.high}] of '{name}'",
-                        node.pos.file,
-                        node.pos.line,
-                        node.pos.column,
-                        text,
-                    )
-                )
+            )
+
+
+_COMPARE = {"=": operator.eq, "!=": operator.ne, "<": operator.lt, "<=": operator.le,
+            ">": operator.gt, ">=": operator.ge}
 
 
 def _check_mix(node: Nary, text: str | None, warnings: list[Diagnostic]) -> bool:

@@ -88,16 +88,16 @@ def atoms(
         for primed in options:
             if v.is_bool:
                 choices.append(st.just(Var(v.name, primed)))
-            else:
-                choices.append(
-                    st.builds(
-                        Cmp,
-                        st.just(v.name),
-                        st.just(primed),
-                        st.sampled_from(CMP_OPS),
-                        st.one_of(st.integers(v.low, v.high), st.integers(v.low - 1, v.high + 1)),
-                    )
+            # A Boolean compares as 0/1, also with numbers outside them.
+            choices.append(
+                st.builds(
+                    Cmp,
+                    st.just(v.name),
+                    st.just(primed),
+                    st.sampled_from(CMP_OPS),
+                    st.one_of(st.integers(v.low, v.high), st.integers(v.low - 1, v.high + 1)),
                 )
+            )
     if consts or not choices:
         choices.append(st.builds(Const, st.booleans()))
     return st.one_of(*choices)

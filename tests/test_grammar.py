@@ -9,6 +9,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from gr1patch.compiler import compile_spec
 from gr1patch.grammar import (
     Binary,
     Cmp,
@@ -204,9 +205,29 @@ def test_boolean_compared_with_0_or_1_is_allowed():
 
 
 @pytest.mark.parametrize(
+    "formula, always",
+    [("y != 2", "true"), ("y = 2", "false"), ("y' < 2", "true"), ("y' >= 5", "false"), ("y > -1", "true")],
+)
+def test_boolean_compared_with_another_number_is_constant_with_a_warning(formula, always):
+    """FORMATS.md: a comparison outside the domain is legal and evaluates
+    accordingly; a Boolean's domain is {0,1}."""
+    spec = parse_spec(f"SYS: y;\nSYSTRANS: []({formula});\n", file="b.spc")
+    (w,) = [w for w in spec.warnings if "outside the domain" in w.message]
+    assert (w.file, w.line) == ("b.spc", 2)
+    assert f"domain {{0,1}} of Boolean 'y': always {always}" in w.message
+    game = compile_spec(spec)
+    assert (game.sys_trans == game.bdd.true) == (always == "true")
+
+
+def test_integer_compared_outside_its_domain_says_the_constant():
+    spec = parse_spec("SYS: s [0,2];\nSYSGOAL: []<>(s != 7);\n")
+    (w,) = spec.warnings
+    assert "s!=7 compares with 7, outside the domain [0,2] of 's': always true" in w.message
+
+
+@pytest.mark.parametrize(
     "text, fragment",
     [
-        ("SYS: x;\nSYSINIT: x = 2;", "can be compared only with 0 or 1"),
         ("SYS: y [0,2];\nSYSINIT: !y;", "not a Boolean"),
         ("SYS: x;\nSYS: y [3,2];", "empty domain [3,2]"),
         ("ENV: e; SYS: x;\nENVINIT: x;", "ENVINIT may mention only environment variables"),
