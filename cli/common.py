@@ -47,15 +47,16 @@ def guarded(fn: Callable) -> Callable:
 WARNINGS_SHOWN = 20
 
 
-def echo_warnings(warnings) -> None:
-    """The spec's warnings on standard error, the first ``WARNINGS_SHOWN``
-    in full (a generated spec can have tens of thousands)."""
+def echo_warnings(warnings, all_in: str = " (gr1patch check --json lists them all)") -> None:
+    """A spec's (or ``.edc``'s) warnings on standard error, the first
+    ``WARNINGS_SHOWN`` in full (a generated spec can have tens of
+    thousands); ``all_in`` says where the rest can be read."""
     for w in warnings[:WARNINGS_SHOWN]:
         click.echo(w.format(), err=True)
     if len(warnings) > WARNINGS_SHOWN:
         rest = len(warnings) - WARNINGS_SHOWN
-        click.echo(f"{warnings[0].file}: warning: {rest:,} more warning{'s' if rest > 1 else ''} not shown "
-                   "(gr1patch check --json lists them all)", err=True)
+        click.echo(f"{warnings[0].file}: warning: {rest:,} more warning{'s' if rest > 1 else ''} not shown"
+                   + all_in, err=True)
 
 
 def read_input(path: str) -> tuple[str, str]:

@@ -39,6 +39,7 @@ from .common import (
     bdd_option,
     check_output_path,
     dot_diff,
+    echo_warnings,
     guarded,
     init_option,
     read_input,
@@ -124,6 +125,7 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
                    "satisfies ENVINIT & SYSINIT taken as initial", err=True)
     edc_text, edc_name = read_input(edc_path)
     changes = parse_edc(edc_text, spec, edc_name)
+    echo_warnings(changes.warnings, all_in="")
     t_input = time.perf_counter()
     strategy, input_check = _definition1_strategy(game, strategy, text, name, spec.file, init, no_verify)
     if strategy is None:

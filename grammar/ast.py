@@ -267,3 +267,6 @@ class EdgeChanges:
     neighbourhood: tuple[tuple[int, ...], ...]
     changes: tuple[EdgeChange, ...]
     file: str = field(default="<string>", compare=False)
+    #: Diagnostics (``grammar.errors.Diagnostic``) of legal but suspicious
+    #: commands; printed by ``gr1patch patch``.
+    warnings: tuple = field(default=(), compare=False)

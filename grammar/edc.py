@@ -11,6 +11,7 @@ gr1c).  Every count and value is checked against the spec's variables.
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from functools import lru_cache
 from importlib.resources import files
 from pathlib import Path
@@ -19,7 +20,7 @@ from lark import Lark, Token
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
 from .ast import EDGE_COMMANDS, EdgeChange, EdgeChanges, Pos, Spec, Variable
-from .errors import EdcError, decode_text
+from .errors import Diagnostic, EdcError, decode_text, warning
 
 
 @lru_cache(maxsize=None)
@@ -108,10 +109,33 @@ def parse_edc(text: str, spec: Spec, file: str = "<string>") -> EdgeChanges:
     """
     if not text.endswith("\n"):
         text += "\n"
-    fast = _fast_parse(text, spec, file)
-    if fast is not None:
-        return fast
-    return _lark_parse(text, spec, file)
+    out = _fast_parse(text, spec, file) or _lark_parse(text, spec, file)
+    if not spec.env_vars:
+        warnings = _no_env_warnings(out, text)
+        if warnings:
+            out = replace(out, warnings=warnings)
+    return out
+
+
+def _no_env_warnings(changes: EdgeChanges, text: str) -> tuple[Diagnostic, ...]:
+    """Env-move commands of a spec without env variables: legal (FORMATS.md:
+    an env move has as many values as there are env variables, here none),
+    but they change every env move at once, and ``restrict S1`` is more
+    likely a system move whose second state was forgotten."""
+    out = []
+    for c in changes.changes:
+        if not c.env_move:
+            continue
+        if c.command == "restrict":
+            what = ("removes the only env move from that state, which then is a dead end the system "
+                    "wins; for a system move give a second complete state")
+        elif c.command == "relax":
+            what = "adds the only env move from that state; for a system move give a second complete state"
+        else:
+            what = "removes the only env move from every state: the environment can never move"
+        out.append(warning(f"the spec declares no environment variables, so this {c.command} is of an env "
+                           f"move with no values: it {what}", c.pos.file, c.pos.line, c.pos.column, text))
+    return tuple(out)
 
 
 def _lark_parse(text: str, spec: Spec, file: str) -> EdgeChanges:

@@ -106,3 +106,32 @@ def test_mutations_raise_only_edc_errors(rnd: random.Random):
         parse_edc("".join(text), SPEC)
     except InputError as e:
         assert isinstance(e, EdcError)
+
+
+NO_ENV = parse_spec("SYS: r [0,1] c [0,3];")
+
+
+@pytest.mark.parametrize(
+    "command, says",
+    [
+        ("restrict 1 2", "removes the only env move from that state"),
+        ("relax 1 2", "adds the only env move from that state"),
+        ("blockenv", "the environment can never move"),
+    ],
+)
+def test_env_move_commands_without_env_variables_warn(command, says):
+    """Legal (an env move has as many values as there are env variables:
+    none), but it changes every env move at once: a warning at the command."""
+    edc = parse_edc(f"1 2\n{command}\n", NO_ENV, "n.edc")
+    assert edc.changes[0].env_move
+    (w,) = edc.warnings
+    assert (w.file, w.line, w.column) == ("n.edc", 2, 1)
+    assert "declares no environment variables" in w.message and says in w.message
+
+
+def test_system_moves_without_env_variables_do_not_warn():
+    assert parse_edc("1 2\nrestrict 1 2 1 3\nblocksys 0 0\n", NO_ENV, "n.edc").warnings == ()
+
+
+def test_env_moves_with_env_variables_do_not_warn():
+    assert parse_edc("1 0 3 1\nrestrict 1 0 3 1 2 1\nblockenv 3 1\n", SPEC).warnings == ()

@@ -497,6 +497,17 @@ def test_fallback_whose_strategy_would_be_too_large_says_so(nominal, tmp_path, m
     assert not out.exists()
 
 
+
+def test_env_move_of_a_spec_without_env_variables_is_patched_with_a_warning(tmp_path):
+    """``restrict 2`` on a spec with no env variables removes the only env
+    move from x=2 (legal, FORMATS.md); likely a typo, so it is said."""
+    spec = write(tmp_path, "c.spc", CORRIDOR)
+    a = synth(spec, tmp_path / "a.json")
+    e = write(tmp_path, "r.edc", "2\nrestrict 2\n")
+    r = run(["patch", spec, "-a", a, "-e", e, "-o", tmp_path / "p.json"])
+    assert r.exit_code == 0, r.output
+    assert re.search(r"r\.edc:2:1: warning: the spec declares no environment variables", r.output)
+
 def test_fallback_with_an_unrealizable_changed_game(tmp_path):
     spec = write(tmp_path, "c.spc", CORRIDOR)
     a = synth(spec, tmp_path / "a.json")
