@@ -228,6 +228,11 @@ def _run(spec_path: str, strategy_path: str, edc_path: str, fmt: str, output: st
         report.timings["command total"] = time.perf_counter() - t0
         for line in report.lines():
             log(verbose, line)
+        if report.grow_steps and not verbose:
+            # The patch was less local than the .edc asked: said even without -v.
+            click.echo(f"gr1patch: note: N grew from {report.n_states_initial:,} to {report.n_states_final:,} "
+                       f"states in {report.grow_steps} growth step(s) (affected nodes outside it, or the "
+                       "local game lost inside it); -v or --report says more", err=True)
         if report.unchanged:
             log(verbose, "no node is affected: the strategy is unchanged")
         data = report.to_json()

@@ -67,6 +67,14 @@ def test_patch_writes_verified_strategy_that_avoids_the_cell(nominal, tmp_path):
     assert report["neighbourhood"]["states_after"] > report["neighbourhood"]["states_before"]
     assert report["affected"]["cond1"] > 0
     assert report["nodes"]["after"] == len(s.nodes)
+    assert "note: N grew" not in r.output  # -v said it in full
+
+
+def test_growth_of_n_is_noted_without_v(nominal, tmp_path):
+    """The patch was less local than the .edc's N: said without -v too."""
+    r = run(["patch", SPEC, "-a", nominal, "-e", EDC, "-o", tmp_path / "p.json"])
+    assert r.exit_code == 0, r.output
+    assert re.search(r"^gr1patch: note: N grew from \d+ to [\d,]+ states in \d+ growth step\(s\)", r.output, re.M)
 
 
 @pytest.mark.parametrize("fmt", ["aut", "txt", "dot"])
