@@ -62,6 +62,13 @@ def diagnostic(severity: str, message: str, file: str, line: int = 0, column: in
 EXCERPT_WIDTH = 100
 
 
+#: How an excerpt shows the blanks tab, vertical tab and form feed (a
+#: space) and the other control characters (a "?": a NUL byte or an escape
+#: sequence written raw to a terminal would garble the message; one
+#: character each keeps the caret in its column).
+_SHOWN = {c: "?" for c in [*range(32), 127]} | {ord(c): " " for c in "\t\v\f"}
+
+
 def _excerpt(text: str, start: int, end: int, column: int) -> tuple[str, int]:
     """(the part of line ``text[start:end]`` to show, the caret's column in
     it): the line itself when short, else a window around ``column`` with
@@ -69,11 +76,11 @@ def _excerpt(text: str, start: int, end: int, column: int) -> tuple[str, int]:
     while end > start and text[end - 1] == "\r":
         end -= 1
     if end - start <= EXCERPT_WIDTH:
-        return text[start:end].replace("\t", " "), column
+        return text[start:end].translate(_SHOWN), column
     cut = 0
     if column:
         cut = max(0, min(column - 1 - EXCERPT_WIDTH // 2, end - start - EXCERPT_WIDTH))
-    shown = text[start + cut:start + cut + EXCERPT_WIDTH].replace("\t", " ")
+    shown = text[start + cut:start + cut + EXCERPT_WIDTH].translate(_SHOWN)
     if start + cut + EXCERPT_WIDTH < end:
         shown += "..."
     if cut:

@@ -332,6 +332,18 @@ def test_error_on_a_long_line_shows_the_part_around_the_column():
     assert src[caret.index("^"):].startswith("z'")
 
 
+
+def test_excerpt_shows_control_characters_as_question_marks():
+    """A NUL or ESC byte is not written raw under the message (it would
+    garble the terminal); the caret keeps its column."""
+    with pytest.raises(SpecError) as info:
+        parse_spec("SYS: x;\nSYSINIT: \x1b[2J\tx \x00 ;\n", file="n.spc")
+    shown = info.value.format()
+    assert "\x00" not in shown and "\x1b" not in shown
+    excerpt, caret = shown.splitlines()[1:3]
+    assert excerpt == "  SYSINIT: ?[2J x ? ;"
+    assert excerpt[caret.index("^")] == "?"
+
 def test_warnings_on_a_long_line_keep_an_excerpt_not_the_line():
     # 80,000 warnings on a 1 MB line each holding the line ran out of memory.
     body = " | ".join(["x'=9"] * 2000)
