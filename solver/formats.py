@@ -445,8 +445,13 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
     except RecursionError:
         raise InputError("invalid JSON: nested too deeply", file)
 
-    def locate(node_id: str | None, occurrence: int = 1) -> tuple[int, int]:
-        """Line and column of node ``node_id``'s key in the text (0, 0 if unknown)."""
+    def line_col(at: int) -> tuple[int, int]:
+        return text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1
+
+    def locate(node_id: str | None, occurrence: int = 1, field: str | None = None,
+               item: int | None = None) -> tuple[int, int]:
+        """Line and column of node ``node_id``'s key in the text (0, 0 if
+        unknown), or of the value of its ``field`` (item ``item`` of a list)."""
         if node_id is None:
             return 0, 0
         pat = re.compile(re.escape(json.dumps(node_id)) + r"\s*:")
@@ -456,8 +461,11 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
             if m is None:
                 return 0, 0
             pos = m.end()
-        line = text.count("\n", 0, m.start()) + 1
-        return line, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+        if field is not None:
+            at = _value_at(text, m.end(), field, item)
+            if at is not None:
+                return line_col(at)
+        return line_col(m.start())
 
     def at_key(key: str, within: str | None = None, occurrence: int = 1) -> tuple[int, int]:
         """Line and column of the first ``"key":`` (a top-level key's place
@@ -478,8 +486,9 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
         return text.count("\n", 0, m.start()) + 1, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
 
     def err(msg: str, node_id: str | None = None, occurrence: int = 1, key: str | None = None,
-            within: str | None = None):
-        line, col = at_key(key, within, occurrence) if key is not None else locate(node_id, occurrence)
+            within: str | None = None, field: str | None = None, item: int | None = None):
+        line, col = (at_key(key, within, occurrence) if key is not None
+                     else locate(node_id, occurrence, field, item))
         raise InputError(msg, file, line, col, text if line else None)
 
     # Where the top-level value starts: a missing key is reported there.
@@ -543,6 +552,49 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
     return Strategy(decls["ENV"], decls["SYS"], nodes, extra, source_ids)
 
 
+def _value_at(text: str, start: int, field: str, item: int | None) -> int | None:
+    """Offset of the value of key ``field`` of the JSON object whose value
+    starts at ``start`` (after a node id's colon), or of item ``item`` of that
+    list value; None when it cannot be told (the message then points at the
+    node).  Only the node's own keys are looked at: nested values are
+    skipped whole with the JSON decoder."""
+    dec = json.JSONDecoder()
+    ws = re.compile(r"[ \t\n\r]*")
+    pos = ws.match(text, start).end()
+    if not text.startswith("{", pos):
+        return None
+    pos += 1
+    try:
+        while True:
+            pos = ws.match(text, pos).end()
+            key, pos = dec.raw_decode(text, pos)
+            pos = ws.match(text, pos).end()
+            if not text.startswith(":", pos):
+                return None
+            pos = ws.match(text, pos + 1).end()
+            if key == field:
+                break
+            _, pos = dec.raw_decode(text, pos)
+            pos = ws.match(text, pos).end()
+            if not text.startswith(",", pos):
+                return None
+            pos += 1
+        if item is None:
+            return pos
+        if not text.startswith("[", pos):
+            return None
+        pos = ws.match(text, pos + 1).end()
+        for _ in range(item):
+            _, pos = dec.raw_decode(text, pos)
+            pos = ws.match(text, pos).end()
+            if not text.startswith(",", pos):
+                return None
+            pos = ws.match(text, pos + 1).end()
+        return pos
+    except (json.JSONDecodeError, RecursionError):
+        return None
+
+
 def _checked_nodes(ids: list[str], nodes_obj: dict, variables: list[VarDecl], index: dict[str, int],
                    err: Callable[..., NoReturn]) -> list[Node]:
     """The nodes, each checked in full; ``err(message, node_id)`` on the first problem."""
@@ -561,31 +613,35 @@ def _checked_nodes(ids: list[str], nodes_obj: dict, variables: list[VarDecl], in
                     '(a node has "state", "mode", "rgrad", "initial", "trans")', nid)
         state = raw["state"]
         if not isinstance(state, list):
-            err(f"{base}.state: expected a list of {len(variables)} integers, found {_show(state)}", nid)
+            err(f"{base}.state: expected a list of {len(variables)} integers, found {_show(state)}", nid,
+                field="state")
         if len(state) != len(variables):
             err(f"{base}.state: {len(state)} values, expected {len(variables)} "
-                f"(one per variable: {', '.join(n for n, _ in variables) or 'none'})", nid)
+                f"(one per variable: {', '.join(n for n, _ in variables) or 'none'})", nid, field="state")
         vals = tuple(
-            _check_value(v, d, f"{base}.state[{k}] ({name})", lambda m: err(m, nid))
+            _check_value(v, d, f"{base}.state[{k}] ({name})", lambda m, k=k: err(m, nid, field="state", item=k))
             for k, (v, (name, d)) in enumerate(zip(state, variables))
         )
         mode, rgrad, initial = raw["mode"], raw.get("rgrad", -1), raw["initial"]
         if not _is_int(mode) or mode < -1:
-            err(f"{base}.mode: expected a non-negative integer (goal index) or -1, found {_show(mode)}", nid)
+            err(f"{base}.mode: expected a non-negative integer (goal index) or -1, found {_show(mode)}", nid,
+                field="mode")
         if not _is_int(rgrad) or rgrad < -1:
-            err(f"{base}.rgrad: expected a non-negative integer or -1 (unknown), found {_show(rgrad)}", nid)
+            err(f"{base}.rgrad: expected a non-negative integer or -1 (unknown), found {_show(rgrad)}", nid,
+                field="rgrad")
         if not isinstance(initial, bool):
-            err(f"{base}.initial: expected true or false, found {_show(initial)}", nid)
+            err(f"{base}.initial: expected true or false, found {_show(initial)}", nid, field="initial")
         trans = raw["trans"]
         if not isinstance(trans, list):
-            err(f"{base}.trans: expected a list of node ids, found {_show(trans)}", nid)
+            err(f"{base}.trans: expected a list of node ids, found {_show(trans)}", nid, field="trans")
         succ: list[int] = []
         for k, t in enumerate(trans):
             key = str(t) if _is_int(t) else t
             if not isinstance(key, str):
-                err(f"{base}.trans[{k}]: expected a node id (string), found {_show(t)}", nid)
+                err(f"{base}.trans[{k}]: expected a node id (string), found {_show(t)}", nid, field="trans",
+                    item=k)
             if key not in index:
-                err(f'{base}.trans[{k}]: unknown node id "{key}"', nid)
+                err(f'{base}.trans[{k}]: unknown node id "{key}"', nid, field="trans", item=k)
             succ.append(index[key])
         nodes.append(Node(vals, mode, rgrad, initial, succ))
     return nodes

@@ -315,6 +315,30 @@ def test_json_unknown_trans_id():
     assert e.line > 0 and '"1"' in e.format()
 
 
+
+def _line_col_of(text: str, needle: str, after: str) -> tuple[int, int]:
+    at = text.index(needle, text.index(after))
+    return text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1
+
+
+@pytest.mark.parametrize("indent", [None, 1])
+def test_json_node_errors_point_at_the_bad_value(indent):
+    """Not at the node's key: at the value of the field, or the list item."""
+    data = json.loads(good_json())
+    data["nodes"]["2"].update(state=[0, 18, 1, 2], mode="m")
+    data["nodes"]["1"]["trans"] = ["2", "17"]
+    text = json.dumps(data, indent=indent)
+    e = raises(text, 'nodes."1".trans[1]: unknown node id "17"')
+    assert (e.line, e.column) == _line_col_of(text, '"17"', '"1": {')
+    data["nodes"]["1"]["trans"] = ["2"]
+    text = json.dumps(data, indent=indent)
+    e = raises(text, 'nodes."2".state[1] (X_0_c): value 18 outside', VARS)
+    assert (e.line, e.column) == _line_col_of(text, "18", '"2": {')
+    data["nodes"]["2"]["state"] = [0, 1, 1, 2]
+    text = json.dumps(data, indent=indent)
+    e = raises(text, 'nodes."2".mode: expected a non-negative integer', VARS)
+    assert (e.line, e.column) == _line_col_of(text, '"m"', '"2": {')
+
 def test_json_state_length():
     raises(edit_node("0", state=[0, 3, 1]), 'nodes."0".state: 3 values, expected 4')
 
