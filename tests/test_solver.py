@@ -407,7 +407,7 @@ def test_order_of_appearance_takes_the_small_clauses_first():
     n, q = 6, chr(39)
     text = (f"ENV: {' '.join(f'e{i}' for i in range(n))};\nSYS: {' '.join(f's{i}' for i in range(n))} t;\n"
             f"ENVTRANS: [](" + " | ".join(f"e{i}{q}" for i in range(n)) + ");\n"
-            f"SYSTRANS: [] (" + " & ".join(f"(e{i}{q} -> s{i}{q})" for i in range(n)) + ");\n"
+            "SYSTRANS: [] (" + " & ".join(f"(e{i}{q} -> s{i}{q})" for i in range(n)) + ");\n"
             "SYSGOAL: []<> s0;\n")
     order = [v.name for v in _appearance_order(parse_spec(text, "req.spc"))]
     assert all(abs(order.index(f"e{i}") - order.index(f"s{i}")) == 1 for i in range(n)), order
