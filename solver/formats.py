@@ -483,7 +483,7 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
             if m is None:
                 return at_key(within) if within is not None else (0, 0)
             pos = m.end()
-        return text.count("\n", 0, m.start()) + 1, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1
+        return line_col(m.start())
 
     def err(msg: str, node_id: str | None = None, occurrence: int = 1, key: str | None = None,
             within: str | None = None, field: str | None = None, item: int | None = None):
@@ -493,7 +493,7 @@ def read_json(text: str, file: str = "<input>") -> Strategy:
 
     # Where the top-level value starts: a missing key is reported there.
     start = len(text) - len(text.lstrip())
-    top = (text.count("\n", 0, start) + 1, start - (text.rfind("\n", 0, start) + 1) + 1)
+    top = line_col(start)
     if not isinstance(data, dict):
         raise InputError(f"expected a JSON object at the top level, found {type(data).__name__}", file,
                          *top, text)
