@@ -98,7 +98,7 @@ from .changes import StateCoder, apply_changes, coder
 from .fixpoint import GoalIterates, Stats, env_goals_or_true, reach_iterates
 from .realizability import one_side_mode, realizable
 from .synth import Ranking, next_mode, ranking
-from .verify import verify, verify_local, verify_patch
+from .verify import LOCAL_CHECK_FROM, Baseline, verify, verify_local, verify_patch
 
 
 #: Up to this many nodes, finding the nodes in a large state set scans them
@@ -159,6 +159,9 @@ class PatchReport:
     replan_rounds: int = 0  # rounds that re-planned or removed kept goal nodes (_propagate)
     initial_rechosen: int = 0  # initial nodes given up for another initial state (_initial_choices)
     timings: dict[str, float] = field(default_factory=dict)
+    # What the check of the result did (the first line of its VerifyResult's
+    # checks); empty when it did not run.
+    check: str = ""
     # () -> (env, sys) conjuncts kept on N; counted only when read.
     _conjuncts: Any = field(default=None, repr=False, compare=False)
 
@@ -237,6 +240,8 @@ class PatchReport:
             f"nodes: {self.nodes_before} -> {self.nodes_after} "
             f"(removed {self.nodes_removed}, added {self.nodes_added}); Pre calls {self.pre_calls}"
         )
+        if self.check:
+            out.append(f"check: {self.check}")
         out.append("time: " + ", ".join(f"{k} {v:.4f} s" for k, v in self.timings.items()))
         return out
 
@@ -621,10 +626,12 @@ def patch(
 
 
 def _patch(game, strategy, index: _Index, changes, max_grow, init, check, progress=None,
-           t_start: float | None = None, indexing: float | None = None):
+           t_start: float | None = None, indexing: float | None = None, baseline: Baseline | None = None):
     """The patch step on ``index`` (edited in place on success); ``t_start``:
     when the step began (default now), ``indexing``: of that, the time
-    spent building ``index``."""
+    spent building ``index``; ``baseline``: for the check (``verify_local``),
+    describing ``strategy``; on return it describes the result, or is
+    cleared."""
     if t_start is None:
         t_start = time.perf_counter()
     bdd = game.bdd
@@ -633,7 +640,7 @@ def _patch(game, strategy, index: _Index, changes, max_grow, init, check, progre
         set_reordering(bdd, False)
     try:
         return _patch_body(game, strategy, index, changes, max_grow, init, check, t_start,
-                           progress or _quiet, indexing)
+                           progress or _quiet, indexing, baseline)
     finally:
         if reorder:
             set_reordering(bdd, True)
@@ -643,7 +650,8 @@ def _quiet(message: Callable[[], str]) -> None:
     """No progress to show."""
 
 
-def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, progress, indexing=None):
+def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, progress, indexing=None,
+                baseline=None):
     report = PatchReport(changes=len(changes.changes), nodes_before=len(index.nodes),
                          nodes_input=len(index.nodes))
     if indexing is not None:
@@ -775,16 +783,21 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
     if check:
         t0 = time.perf_counter()
         if check == "full":
+            if baseline is not None:
+                baseline.clear()
             v = verify(changed, result, init=init, progress=progress)
         elif check == "local":
             v = verify_local(changed, strategy, result, local.region, init=init, original_game=game,
-                             progress=progress)
+                             progress=progress, baseline=baseline)
         else:
             v = verify_patch(changed, strategy, result, local.region, init=init, original_game=game,
-                             progress=progress)
+                             progress=progress, baseline=baseline)
         report.timings["verify"] = time.perf_counter() - t0
+        report.check = "full" if check == "full" else v.checks[0]
         if not v.ok:
             raise AssertionError("internal error: the patched strategy does not verify:\n" + v.report(result))
+    elif baseline is not None:
+        baseline.clear()  # nothing established about the result
     report.timings["total"] = time.perf_counter() - t_start
     return result, changed, report
 
@@ -1517,17 +1530,25 @@ class PatchSession:
         self.freeze_heap = freeze_heap
         self.reports: list[PatchReport] = []
         self._index: _Index | None = None
+        self._baseline = Baseline()
 
     def prepare(self) -> None:
-        """Build the session's own copy of the automaton and its index
-        (O(nodes); done by the first ``apply`` if not called before), and
-        with ``freeze_heap`` collect and freeze the heap (class docstring)."""
+        """Build the session's own copy of the automaton and its index, and
+        the verifier's Baseline of it on an automaton of ``LOCAL_CHECK_FROM``
+        nodes or more (O(nodes + edges); done by the first ``apply`` if not
+        called before), and with ``freeze_heap`` collect and freeze the heap
+        (class docstring).  The Baseline is what lets each step's check cost
+        what the step changed; the given strategy is taken as verified, as
+        everywhere in the session."""
         if self._index is None:
             s = self.strategy
             k = RANK_SPACING
             copy = Strategy(s.env, s.sys, [Node(n.state, n.mode, k * n.rgrad if n.rgrad > 0 else n.rgrad,
                                                 n.initial, list(n.trans)) for n in s.nodes], dict(s.extra))
             self._index = _Index(copy, own=True)
+            self._baseline.clear()
+            if len(copy.nodes) >= LOCAL_CHECK_FROM:
+                self._baseline.establish(self.game, copy)
             if self.freeze_heap:
                 gc.collect()
                 gc.freeze()
@@ -1549,12 +1570,13 @@ class PatchSession:
         index.owned = set()
         try:
             strategy, game, report = _patch(self.game, before, index, changes, max_grow, self.init, check,
-                                            progress)
+                                            progress, baseline=self._baseline)
         except PatchError:
             raise
         except BaseException:
             # The index may be half-edited, and with it the current node
-            # list after a first step: rebuilt from the copy on next use.
+            # list after a first step: rebuilt from the copy on next use
+            # (with the Baseline).
             self._index = None
             if self.strategy.nodes is index.nodes:
                 self.strategy = before

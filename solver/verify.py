@@ -318,7 +318,11 @@ class _Checker:
     """
 
     def __init__(self, game: Any, strategy: Strategy, init: InitMode, annotation: bool,
-                 reach: bool = False, progress: Callable[[Callable[[], str]], None] | None = None):
+                 reach: bool = False, progress: Callable[[Callable[[], str]], None] | None = None,
+                 base: "Baseline | None" = None, lists: tuple[list, list, int, int] | None = None):
+        """``base`` and ``lists``: from a Baseline, its goal tables and the
+        automaton's successor lists, initial flags, edge and initial
+        counts, which then need no pass over the Node objects."""
         self.game = game
         self.reach = reach
         self.progress = progress
@@ -331,12 +335,16 @@ class _Checker:
         # a large automaton (measured on a 128x128 gridworld's): read their
         # successor lists and initial flags once, for the counts here and
         # the checks later.
-        self.transes: list = list(map(_TRANS, nodes))
-        self.initial_flags: list = list(map(_INITIAL, nodes))
+        if lists is None:
+            self.transes: list = list(map(_TRANS, nodes))
+            self.initial_flags: list = list(map(_INITIAL, nodes))
+            n_edges, n_initial = sum(map(len, self.transes)), sum(map(bool, self.initial_flags))
+        else:
+            self.transes, self.initial_flags, n_edges, n_initial = lists
         self.res = VerifyResult(
             nodes=len(nodes),
-            edges=sum(map(len, self.transes)),
-            initial=sum(map(bool, self.initial_flags)),
+            edges=n_edges,
+            initial=n_initial,
             annotation=annotation,
             init=init,
             reach=reach,
@@ -345,8 +353,11 @@ class _Checker:
         self.good = [True] * len(nodes)  # state well-formed (set by ``domains``)
         self.succs: list[list[int]] = []
         self._assignment: dict[int, dict] = {}
-        self._sys_tables = [_GoalTable(game, g) for g in game.sys_goals]
-        self._env_tables = [_GoalTable(game, g) for g in game.env_goals]
+        if base is not None:
+            self._sys_tables, self._env_tables = base.sys_tables, base.env_tables
+        else:
+            self._sys_tables = [_GoalTable(game, g) for g in game.sys_goals]
+            self._env_tables = [_GoalTable(game, g) for g in game.env_goals]
         self._cube = coder(game).cube
         self._sat_sys: dict[int, list[bool]] = {}
         self._sat_env: dict[int, list[bool]] = {}
@@ -937,6 +948,145 @@ def _node_ids(trans: Any, n: int) -> bool:
         return False
 
 
+#: ``_ids_in`` looks a set of states up state by state up to this many.
+_LOOKUP_STATES = 4096
+
+
+def _goals(game: Any) -> tuple:
+    return game.bdd, tuple(game.sys_goals), tuple(game.env_goals)
+
+
+@dataclass(eq=False)
+class Baseline:
+    """What a passed check established about an automaton, kept from one
+    ``PatchSession`` step to the next so that the next ``verify_local``
+    costs what that patch changed, not the automaton's size.
+
+    It describes ``nodes``, a snapshot of the checked automaton's node list
+    (the Node objects themselves: a patch never changes one, it replaces
+    those it changes), for the goals of the game it was checked for: per id
+    the successor list and initial flag, the predecessors, the ids of each
+    state, the edge and initial counts, the goal tables; and, the fact
+    ``verify`` does not give, that *no cycle of the automaton is bad,
+    reachable or not*.  With that fact the next check needs no
+    reachability of the old automaton (``_verify_shared`` re-checks the old
+    unreachable ids only because a cycle among them was never looked at):
+    a bad cycle of the new automaton without a touched node would be a
+    cycle of the old one with the same goal labels.  And the new automaton
+    has the fact again when the search for bad cycles through the touched
+    nodes, which ``_verify_shared`` runs as if every node were reachable,
+    finds none; then ``advance`` updates the tables at the changed ids.
+    Otherwise the baseline is rebuilt from the checked automaton
+    (``establish``: O(nodes + edges), with an SCC search on all of it) or,
+    after a failed check, cleared.
+
+    ``establish`` trusts, as ``verify_local`` does of its old automaton,
+    that the automaton passed ``verify``; it checks domains, successor ids
+    and the cycles itself.
+    """
+
+    nodes: list = field(default_factory=list)
+    goals: tuple = ()
+    transes: list = field(default_factory=list)
+    initial_flags: list = field(default_factory=list)
+    preds: list = field(default_factory=list)
+    by_state: dict = field(default_factory=dict)
+    edges: int = 0
+    initial: int = 0
+    sys_tables: list = field(default_factory=list)
+    env_tables: list = field(default_factory=list)
+    valid: bool = False
+
+    def describes(self, game: Any, strategy: Strategy) -> bool:
+        """The facts are those of ``strategy`` (its very Node objects) for ``game``'s goals."""
+        nodes = strategy.nodes
+        return (self.valid and len(nodes) == len(self.nodes) and self.goals[0] is game.bdd
+                and self.goals == _goals(game) and not any(map(operator.is_not, nodes, self.nodes)))
+
+    def clear(self) -> None:
+        self.valid = False
+        self.nodes, self.transes, self.initial_flags, self.preds = [], [], [], []
+        self.by_state, self.sys_tables, self.env_tables = {}, [], []
+
+    def establish(self, game: Any, strategy: Strategy) -> bool:
+        """Rebuild the facts from ``strategy`` (which passed ``verify`` for
+        ``game``); False, and cleared, when some cycle of it is bad."""
+        self.clear()
+        c = _Checker(game, strategy, InitMode.ALL_ENV_EXIST_SYS_INIT, annotation=False)
+        if not c.variables():
+            return False
+        n = len(strategy.nodes)
+        c.domains(range(n))
+        c.edges()
+        if not c.res.ok:
+            return False
+        c.objective(range(n))  # every node taken as reachable
+        if not c.res.ok:
+            return False
+        self.nodes = list(strategy.nodes)
+        self.goals = _goals(game)
+        self.transes, self.initial_flags = c.transes, c.initial_flags
+        self.edges, self.initial = c.res.edges, c.res.initial
+        self.sys_tables, self.env_tables = c._sys_tables, c._env_tables
+        preds: list[list[int]] = [[] for _ in range(n)]
+        by_state: dict[tuple, list[int]] = {}
+        for v, (trans, node) in enumerate(zip(self.transes, self.nodes)):
+            for x in trans:
+                preds[x].append(v)
+            by_state.setdefault(tuple(node.state), []).append(v)
+        self.preds, self.by_state = preds, by_state
+        self.valid = True
+        return True
+
+    def lists(self, new: list, changed: list[int]) -> tuple[list, list, int, int]:
+        """The successor lists, initial flags, edge and initial counts of
+        ``new`` (the old automaton's but at the ``changed`` ids, and
+        truncated or extended to ``new``'s length)."""
+        m, n_old = len(new), len(self.nodes)
+        transes, flags = self.transes[:m], self.initial_flags[:m]
+        edges = self.edges - sum(map(len, self.transes[m:]))
+        initial = self.initial - sum(map(bool, self.initial_flags[m:]))
+        for v in changed:
+            node = new[v]
+            if v < n_old:
+                edges -= len(transes[v])
+                initial -= bool(flags[v])
+                transes[v], flags[v] = node.trans, node.initial
+            else:
+                transes.append(node.trans)
+                flags.append(node.initial)
+            edges += len(node.trans)
+            initial += bool(node.initial)
+        return transes, flags, edges, initial
+
+    def advance(self, game: Any, strategy: Strategy, changed: list[int], n_old: int) -> None:
+        """Describe ``strategy`` (the old automaton but at the ``changed``
+        ids, and ``n_old`` ids before), which passed ``verify_local`` with
+        every cycle good, for ``game`` (which has the old goals)."""
+        new = strategy.nodes
+        m = len(new)
+        old_nodes, preds, by_state = self.nodes, self.preds, self.by_state
+        gone = [v for v in changed if v < n_old]
+        gone.extend(range(m, n_old))
+        for v in gone:
+            for x in self.transes[v]:
+                preds[x].remove(v)
+            ids = by_state[tuple(old_nodes[v].state)]
+            ids.remove(v)
+            if not ids:
+                del by_state[tuple(old_nodes[v].state)]
+        self.transes, self.initial_flags, self.edges, self.initial = self.lists(new, changed)
+        del preds[m:]
+        preds.extend([] for _ in range(m - len(preds)))
+        for v in changed:
+            for x in self.transes[v]:
+                preds[x].append(v)
+            by_state.setdefault(tuple(new[v].state), []).append(v)
+        self.nodes = list(new)
+        self.goals = _goals(game)
+        self.valid = True
+
+
 #: Below this many nodes ``verify_patch`` runs the full ``verify``.  On the
 #: paper's 4x20 worlds (session 12: 40 trials per density, each check on a
 #: freshly compiled game after the patch), the mean check was, with this
@@ -956,17 +1106,20 @@ def verify_patch(
     init: InitMode | str = InitMode.ALL_ENV_EXIST_SYS_INIT,
     original_game: Any = None,
     progress: Callable[[Callable[[], str]], None] | None = None,
+    baseline: Baseline | None = None,
 ) -> VerifyResult:
     """The check of a patch's result that ``patch`` and ``gr1patch patch``
     run: ``verify_local`` (same arguments), or on an automaton of fewer than
     ``LOCAL_CHECK_FROM`` nodes the full ``verify``, which is as strong and
-    cheaper there; ``checks[0]`` says which ran."""
+    cheaper there (and ``baseline`` is cleared); ``checks[0]`` says which ran."""
     if len(new_strategy.nodes) < LOCAL_CHECK_FROM:
+        if baseline is not None:
+            baseline.clear()
         res = verify(changed_game, new_strategy, init=init, progress=progress)
         res.checks.insert(0, f"full (a small automaton: {len(new_strategy.nodes)} nodes)")
         return res
     return verify_local(changed_game, old_strategy, new_strategy, region, init=init,
-                        original_game=original_game, progress=progress)
+                        original_game=original_game, progress=progress, baseline=baseline)
 
 
 def verify_local(
@@ -979,8 +1132,15 @@ def verify_local(
     annotation: bool = True,
     original_game: Any = None,
     progress: Callable[[Callable[[], str]], None] | None = None,
+    baseline: Baseline | None = None,
 ) -> VerifyResult:
     """Incremental ``verify`` of ``new_strategy`` for ``changed_game`` after a patch.
+
+    ``baseline`` (a ``PatchSession``'s, across its steps): if it describes
+    ``old_strategy`` for ``original_game``, the O(nodes) passes below are
+    replaced by look-ups in it (see ``Baseline``); on return it describes
+    ``new_strategy`` for ``changed_game`` if the check passed and no cycle
+    of ``new_strategy`` is bad, reachable or not, and is invalid otherwise.
 
     Preconditions (the caller's): ``old_strategy`` passed ``verify`` (with
     the same ``annotation``) for ``original_game``; ``region`` is a BDD of
@@ -1058,7 +1218,35 @@ def verify_local(
     order; the restriction saves the networkx graph construction.
     """
     init = InitMode(init) if not isinstance(init, InitMode) else init
+    base = None
+    if baseline is not None:
+        if old_strategy is not None and original_game is not None and baseline.describes(original_game,
+                                                                                          old_strategy):
+            base = baseline
+        baseline.valid = False  # until this check passes
+    try:
+        res, step = _verify_local(changed_game, old_strategy, new_strategy, region, touched_nodes, init,
+                                  annotation, original_game, progress, base)
+    except BaseException:
+        if baseline is not None:
+            baseline.clear()
+        raise
+    if baseline is not None:
+        if not res.ok:
+            baseline.clear()
+        elif step is not None:
+            baseline.advance(changed_game, new_strategy, *step)
+        else:
+            baseline.establish(changed_game, new_strategy)
+    return res
+
+
+def _verify_local(changed_game, old_strategy, new_strategy, region, touched_nodes, init, annotation,
+                  original_game, progress, base):
+    """``verify_local``'s result, and when ``base`` was used and every cycle
+    of ``new_strategy`` was found good, what ``Baseline.advance`` needs."""
     why = None
+    changed = split = None
     if old_strategy is None:
         why = "no old strategy given"
     elif original_game is None:
@@ -1066,7 +1254,13 @@ def verify_local(
     else:
         why, diff = _local_precondition(original_game, changed_game, region)
         if why is None:
-            moved = _nodes_in(changed_game, diff.moved, new_strategy)
+            if base is not None:
+                changed = _changed_ids(new_strategy.nodes, old_strategy.nodes)
+                split = _split(changed, old_strategy.nodes, new_strategy.nodes)
+                if split is None:
+                    base = None
+            rewritten = set(split[0]) if split is not None else set()
+            moved = _ids_in(changed_game, diff.moved, new_strategy, base, rewritten)
             moved += _entering(changed_game, diff, new_strategy)
             if 2 * len(moved) > len(new_strategy.nodes):
                 why = (f"the changes alter transitions out of the states of {len(moved)} of the "
@@ -1076,17 +1270,25 @@ def verify_local(
     if why is not None:
         res = verify(changed_game, new_strategy, init=init, annotation=annotation, progress=progress)
         res.checks.insert(0, f"full (incremental not applicable: {why})")
-        return res
+        return res, None
 
     game = changed_game
-    c = _Checker(game, new_strategy, init, annotation, progress=progress)
-    if not c.variables():
-        return c.res
     new, old = new_strategy.nodes, old_strategy.nodes
     n_old = len(old)
-    shared = _verify_shared(c, old, region, moved, touched_nodes, _changed_ids(new, old))
-    if shared is not None:
-        return shared
+    if base is not None:
+        c = _Checker(game, new_strategy, init, annotation, progress=progress, base=base,
+                     lists=base.lists(new, changed))
+    else:
+        c = _Checker(game, new_strategy, init, annotation, progress=progress)
+    if not c.variables():
+        return c.res, None
+    if changed is None:
+        changed = _changed_ids(new, old)
+        split = _split(changed, old, new)
+    if split is not None:
+        shared = _verify_shared(c, old, region, moved, touched_nodes, changed, *split, base=base)
+        if shared is not None:
+            return shared
     c.edges()
 
     # Match new nodes to old ones by a (state, mode) key unique on both sides.
@@ -1191,7 +1393,7 @@ def verify_local(
         f"incremental: {len(touched)} of {len(new)} node(s) re-checked "
         f"({len(in_region)} in the N given), {edges_checked} edge(s), objective on {examined} node-goal pair(s)",
     )
-    return c.res
+    return c.res, None
 
 
 _INTS = frozenset((int,))
@@ -1212,8 +1414,64 @@ def _changed_ids(new: list, old: list) -> list[int]:
     return out
 
 
+def _split(changed: list[int], old: list, new: list) -> tuple[list[int], dict[int, int]] | None:
+    """The ``changed`` ids split into *rewritten* ones and *re-ranked* ones
+    (id -> new rgrad - old rgrad), as ``_verify_shared`` defines them; None
+    when more than half the new nodes are rewritten."""
+    m, n_old = len(new), len(old)
+    rewritten: list[int] = []
+    shift: dict[int, int] = {}
+    for v in changed:
+        if v < n_old:
+            a, b = old[v], new[v]
+            # (_exact: a state of True or 1.0 where the old one has 1 is equal,
+            # but fails the domain check, so it must be re-checked)
+            if (a.state == b.state and _exact(b.state) and a.mode == b.mode and a.initial == b.initial
+                    and a.trans == b.trans):
+                ra, rb = a.rgrad, b.rgrad
+                if ra == rb:
+                    continue
+                if type(ra) is int and type(rb) is int and rb >= 0 and (ra == 0) == (rb == 0):
+                    shift[v] = rb - ra
+                    continue
+        rewritten.append(v)
+        if 2 * len(rewritten) > m:
+            return None
+    return rewritten, shift
+
+
+def _ids_in(game: Any, u: Any, strategy: Strategy, base: Baseline | None, rewritten: set[int]) -> list[int]:
+    """``_nodes_in(game, u, strategy)``, by ``base``'s ids per state when
+    ``u`` has at most ``_LOOKUP_STATES`` states: ``base`` describes the old
+    automaton, where every id of ``strategy`` below its length that is not
+    in ``rewritten`` has its old state; the ids in ``rewritten`` are
+    looked at one by one."""
+    if u == game.false:
+        return []
+    if base is None or game.count(u) > _LOOKUP_STATES:
+        return _nodes_in(game, u, strategy)
+    states = coder(game).states(u)
+    nodes, m = strategy.nodes, len(strategy.nodes)
+    get = base.by_state.get
+    out = [v for st in states for v in get(st, ()) if v < m and v not in rewritten]
+    if rewritten:
+        wanted = set(states)
+        n_vars = len(game.variables)
+        for v in rewritten:
+            if v < m:
+                st = nodes[v].state
+                try:
+                    if len(st) == n_vars and _exact(st) and tuple(st) in wanted:
+                        out.append(v)
+                except TypeError:  # not a state at all: fails the domain check
+                    pass
+    out.sort()
+    return out
+
+
 def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touched_nodes: Iterable[int],
-                   changed: list[int]) -> VerifyResult | None:
+                   changed: list[int], rewritten: list[int], shift: dict[int, int],
+                   base: Baseline | None = None) -> tuple[VerifyResult, tuple | None] | None:
     """``verify_local`` by node id, when at most half the new nodes differ
     from the old node at their id other than by a rank shift: as a patch
     leaves an automaton (it edits a copy-on-write list of the old Node
@@ -1244,63 +1502,51 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     """
     new = c.nodes
     m, n_old = len(new), len(old)
-    rewritten: list[int] = []
-    shift: dict[int, int] = {}  # re-ranked id -> new rgrad - old rgrad
-    for v in changed:
-        if v < n_old:
-            a, b = old[v], new[v]
-            # (_exact: a state of True or 1.0 where the old one has 1 is equal,
-            # but fails the domain check, so it must be re-checked)
-            if (a.state == b.state and _exact(b.state) and a.mode == b.mode and a.initial == b.initial
-                    and a.trans == b.trans):
-                ra, rb = a.rgrad, b.rgrad
-                if ra == rb:
-                    continue
-                if type(ra) is int and type(rb) is int and rb >= 0 and (ra == 0) == (rb == 0):
-                    shift[v] = rb - ra
-                    continue
-        rewritten.append(v)
-        if 2 * len(rewritten) > m:
-            return None
-    # The old successor lists and initial flags: a shared node's are the new ones.
-    k = min(m, n_old)
-    old_succs = c.transes[:k]
-    old_succs.extend(n.trans for n in old[k:])
-    for v in changed:
-        if v < k:
-            old_succs[v] = old[v].trans
-    changed_ids = set(changed)
-    stack = [u for u in compress(range(k), c.initial_flags) if u not in changed_ids]
-    stack.extend(v for v in chain(changed, range(k, n_old)) if v < n_old and old[v].initial)
-
     ids = set(rewritten)
     ids.update(range(m, n_old))
-    lists = list(c.transes)
-    for v in rewritten:
-        lists[v] = ()  # touched anyway; and its list may hold anything
-    pointing = list(compress(range(m), map(operator.not_, map(ids.isdisjoint, lists))))
-
-    old_reach = bytearray(n_old)
-    for u in stack:
-        old_reach[u] = 1
-    try:
-        while stack:
-            for x in old_succs[stack.pop()]:
-                if not old_reach[x]:
-                    old_reach[x] = 1
-                    stack.append(x)
-    except (IndexError, TypeError):  # not a verified automaton after all (ids are checked on the new one)
-        return None
+    lists = c.transes
+    if base is not None:
+        # Who points at an id is in the old automaton's predecessor lists:
+        # a node that is not rewritten has its old successor list.
+        into = {p for x in ids if x < n_old for p in base.preds[x]}
+        pointing = sorted(v for v in into if v < m and v not in ids and not ids.isdisjoint(lists[v]))
+    else:
+        lists = list(lists)
+        for v in rewritten:
+            lists[v] = ()  # touched anyway; and its list may hold anything
+        pointing = list(compress(range(m), map(operator.not_, map(ids.isdisjoint, lists))))
+        # The old successor lists and initial flags: a shared node's are the new ones.
+        k = min(m, n_old)
+        old_succs = c.transes[:k]
+        old_succs.extend(n.trans for n in old[k:])
+        for v in changed:
+            if v < k:
+                old_succs[v] = old[v].trans
+        changed_ids = set(changed)
+        stack = [u for u in compress(range(k), c.initial_flags) if u not in changed_ids]
+        stack.extend(v for v in chain(changed, range(k, n_old)) if v < n_old and old[v].initial)
+        old_reach = bytearray(n_old)
+        for u in stack:
+            old_reach[u] = 1
+        try:
+            while stack:
+                for x in old_succs[stack.pop()]:
+                    if not old_reach[x]:
+                        old_reach[x] = 1
+                        stack.append(x)
+        except (IndexError, TypeError):  # not a verified automaton after all (ids are checked on the new one)
+            return None
 
     # The other nodes' successor ids are the old ones, and none is gone.
     c.edges(sorted(chain(rewritten, pointing)))
-    in_region = _nodes_in(c.game, region, c.strategy)
+    in_region = _ids_in(c.game, region, c.strategy, base, ids)
     touched = set(rewritten)
     touched.update(pointing)
     touched.update(in_region)
     touched.update(moved)
     touched.update(v for v in touched_nodes if 0 <= v < m)
-    touched.update(compress(range(min(m, n_old)), map(operator.not_, old_reach)))
+    if base is None:
+        touched.update(compress(range(min(m, n_old)), map(operator.not_, old_reach)))
     order = sorted(touched)
 
     c.domains(order)
@@ -1326,7 +1572,10 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
             # they shifted by different amounts (an untouched end that is
             # not re-ranked kept its rank).
             into = set(shift)
-            ends = set(compress(range(m), map(operator.not_, map(into.isdisjoint, lists))))
+            if base is not None:
+                ends = {p for x in into for p in base.preds[x] if p < m and not into.isdisjoint(lists[p])}
+            else:
+                ends = set(compress(range(m), map(operator.not_, map(into.isdisjoint, lists))))
             ends.update(shift)
             for v in sorted(ends - touched):
                 sv = shift.get(v, 0)
@@ -1337,11 +1586,13 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
 
     sources = {v for v in order if c.good[v]}
     real = c.res
+    closed = False  # no bad cycle through the sources, reachable or not
     if c.annotation and real.ok:
         clean, examined = _cycles_in_modes(c, sources)
         where = f"objective on {examined} node(s), cycles within a mode"
         if clean:
             real.checks.append("objective")
+            closed = True
     else:
         c.res = VerifyResult()
         try:
@@ -1352,6 +1603,7 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
         where = f"objective on {examined} node-goal pair(s)"
         if clean:
             real.checks.extend(trial.checks)
+            closed = True
     if not clean:
         reach = c.reachable()
         examined = c.objective(reach, {v for v in sources if v in reach})
@@ -1360,9 +1612,12 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
         0,
         f"incremental: {len(touched)} of {m} node(s) re-checked ({len(in_region)} in the N given), "
         f"{edges_checked} edge(s), {where}; {m - len(rewritten)} node(s) kept as they were"
-        + (f" ({len(shift)} re-ranked)" if shift else ""),
+        + (f" ({len(shift)} re-ranked)" if shift else "")
+        + ("; the old automaton's facts from the session's baseline" if base is not None else ""),
     )
-    return real
+    # With the old automaton's every cycle good, so is the new one's: a
+    # cycle without a touched node is an old one (see Baseline).
+    return real, ((changed, n_old) if base is not None and closed else None)
 
 
 def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:

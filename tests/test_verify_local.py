@@ -476,3 +476,106 @@ def test_state_equal_to_the_old_one_but_not_an_int_caught(patched, value, ids):
     r = local(patched, new)
     assert r.checks[0].startswith("incremental:"), r.checks[0]
     assert not r.ok and "domain" in r.kinds(), r.report(new)
+
+
+# ------------------------------------------------------- across session steps
+
+
+def same_facts(a: verify_module.Baseline, b: verify_module.Baseline) -> bool:
+    """Two baselines state the same facts (predecessors and ids per state as multisets)."""
+    from collections import Counter
+
+    return (a.valid and b.valid and a.goals == b.goals and len(a.nodes) == len(b.nodes)
+            and all(x is y for x, y in zip(a.nodes, b.nodes))
+            and a.transes == b.transes and a.initial_flags == b.initial_flags
+            and (a.edges, a.initial) == (b.edges, b.initial)
+            and [Counter(p) for p in a.preds] == [Counter(p) for p in b.preds]
+            and {k: sorted(v) for k, v in a.by_state.items()} == {k: sorted(v) for k, v in b.by_state.items()})
+
+
+def test_baseline_follows_a_session_chain():
+    """Through a chain of new obstacles on a PatchSession, each step's check
+    takes the old automaton's facts from the session's baseline (no pass
+    over all nodes), every result passes the full verify, and the baseline
+    the steps leave states what one rebuilt from the result would."""
+    world = gw.gridworld(6, 20, 0.1, 0)
+    text = gw.world_spec(world)
+    spec = parse_spec(text, "<world>")
+    game = compile_spec(spec)
+    session = PatchSession(game, synthesize(game).strategy)
+    session.prepare()
+    assert len(session.strategy.nodes) >= verify_module.LOCAL_CHECK_FROM
+    assert session._baseline.valid
+    used = 0
+    for k in range(8):
+        b = gw.block(world, session.strategy, 400 + k, spec_text=text, is_realizable=gw.solver_realizable)
+        report = session.apply(parse_edc(b.edc_text, spec, f"<block {k}>"))
+        assert verify(session.game, session.strategy).ok
+        used += "baseline" in report.check
+        fresh = verify_module.Baseline()
+        assert fresh.establish(session.game, session.strategy)
+        assert same_facts(session._baseline, fresh), k
+        world, text = b.world, b.changed_spec_text
+    assert used >= 6, [r.check for r in session.reports]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_mutations_checked_with_a_baseline_agree_with_full_verify(session_second_block, seed):
+    """As the session checks a step: the old automaton's facts come from a
+    baseline.  A mutation of the result (on a fresh Node, as a patch makes
+    them) fails exactly when the full verify does; a passing check leaves
+    the baseline describing the result, a failing one clears it."""
+    import random
+
+    rng = random.Random(200 + seed)
+    original, changed, old, new0, region = session_second_block
+    for _ in range(20):
+        new = Strategy(new0.env, new0.sys, list(new0.nodes))
+        v = rng.randrange(len(new.nodes))
+        n = new.nodes[v]
+        new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+        what = mutate(rng, new, v)
+        base = verify_module.Baseline()
+        assert base.establish(original, old)
+        full = verify(changed, new)
+        r = verify_local(changed, old, new, region, original_game=original, baseline=base)
+        assert "baseline" in r.checks[0], r.checks[0]
+        assert r.ok == full.ok, (what, v, r.report(new), full.report(new))
+        if r.ok:
+            fresh = verify_module.Baseline()
+            assert fresh.establish(changed, new)
+            assert same_facts(base, fresh)
+        else:
+            assert not base.valid
+
+
+def test_baseline_not_taken_for_an_automaton_with_a_bad_unreachable_cycle():
+    """The baseline states that every cycle is good, reachable or not; an
+    automaton with a losing cycle nothing reaches passes ``verify`` but gets
+    no baseline, and the next check looks at the old unreachable nodes
+    again (and finds the cycle once an edge reaches it)."""
+    game = compile_spec(parse_spec(HIDDEN, "<hidden>"))
+    u1, u2, u3 = Node((0, 1), 0, 3, False, [3]), Node((1, 2), 0, 2, False, [4]), Node((0, 3), 0, 1, False, [2])
+    old = Strategy([("e", None)], [("x", (0, 4))], [
+        Node((0, 0), 0, 1, True, [1]), Node((0, 4), 0, 0, False, [0]), u1, u2, u3])
+    assert verify(game, old).ok
+    base = verify_module.Baseline()
+    assert not base.establish(game, old) and not base.valid
+    new = Strategy(old.env, old.sys, list(old.nodes))
+    new.nodes[0] = Node((0, 0), 0, 4, True, [2])
+    r = verify_local(game, old, new, game.state_cube((0, 0)), original_game=game, baseline=base)
+    assert "baseline" not in r.checks[0]
+    assert r.kinds() == {"objective"} and not base.valid
+
+
+def test_baseline_of_another_automaton_is_not_used(patched):
+    """A baseline describes the very Node objects it was built from: for a
+    copy of the old automaton (equal nodes, other objects) the check does
+    not use it, and passes as without it."""
+    game, changed, old, new, region = patched
+    base = verify_module.Baseline()
+    assert base.establish(game, old)
+    other = copy.deepcopy(old)
+    r = verify_local(changed, other, new, region, original_game=game, baseline=base)
+    assert r.ok and "baseline" not in r.checks[0]
+    assert base.valid and base.nodes == list(new.nodes)
