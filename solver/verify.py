@@ -995,6 +995,10 @@ class Baseline:
     initial: int = 0
     sys_tables: list = field(default_factory=list)
     env_tables: list = field(default_factory=list)
+    # Per id, whether it *waits*: rgrad > 0 and an edge within its mode that
+    # does not lower rgrad; per mode, the rgrads of the waiting nodes.
+    waiting: bytearray = field(default_factory=bytearray)
+    wait_ranks: dict = field(default_factory=dict)
     valid: bool = False
 
     def describes(self, game: Any, strategy: Strategy) -> bool:
@@ -1007,6 +1011,7 @@ class Baseline:
         self.valid = False
         self.nodes, self.transes, self.initial_flags, self.preds = [], [], [], []
         self.by_state, self.sys_tables, self.env_tables = {}, [], []
+        self.waiting, self.wait_ranks = bytearray(), {}
 
     def establish(self, game: Any, strategy: Strategy) -> bool:
         """Rebuild the facts from ``strategy`` (which passed ``verify`` for
@@ -1018,6 +1023,7 @@ class Baseline:
         n = len(strategy.nodes)
         c.domains(range(n))
         c.edges()
+        c.annotation_range(range(n))  # (waiting compares ranks)
         if not c.res.ok:
             return False
         c.objective(range(n))  # every node taken as reachable
@@ -1035,8 +1041,36 @@ class Baseline:
                 preds[x].append(v)
             by_state.setdefault(tuple(node.state), []).append(v)
         self.preds, self.by_state = preds, by_state
+        self.waiting = bytearray(n)
+        for v in range(n):
+            if _waiting(c, v):
+                self.waiting[v] = 1
+                node = self.nodes[v]
+                self.wait_ranks.setdefault(node.mode, Counter())[node.rgrad] += 1
         self.valid = True
         return True
+
+    def floor(self, modes: Iterable[int], old: list, new: list, waits: dict[int, bool],
+              gone: Iterable[int]) -> dict[int, int]:
+        """For ``_cycles_in_modes``: per mode of ``modes``, the least rgrad of
+        a waiting node of ``new``, where the ids in ``waits`` (id -> waits)
+        are those whose waiting may differ from the old automaton's (``old``,
+        the nodes described) and ``gone`` the old ids past ``new``'s end."""
+        delta: dict[int, Counter] = {}
+        for v in chain(waits, gone):
+            if v < len(self.waiting) and self.waiting[v]:
+                delta.setdefault(old[v].mode, Counter())[old[v].rgrad] -= 1
+        for v, w in waits.items():
+            if w:
+                delta.setdefault(new[v].mode, Counter())[new[v].rgrad] += 1
+        out = {}
+        for mode in modes:
+            ranks = self.wait_ranks.get(mode, Counter()) | Counter()  # (a copy)
+            ranks.update(delta.get(mode, ()))
+            low = [r for r, k in ranks.items() if k > 0]
+            if low:
+                out[mode] = min(low)
+        return out
 
     def lists(self, new: list, changed: list[int]) -> tuple[list, list, int, int]:
         """The successor lists, initial flags, edge and initial counts of
@@ -1059,10 +1093,12 @@ class Baseline:
             initial += bool(node.initial)
         return transes, flags, edges, initial
 
-    def advance(self, game: Any, strategy: Strategy, changed: list[int], n_old: int) -> None:
+    def advance(self, game: Any, strategy: Strategy, changed: list[int], n_old: int,
+                waits: dict[int, bool]) -> None:
         """Describe ``strategy`` (the old automaton but at the ``changed``
         ids, and ``n_old`` ids before), which passed ``verify_local`` with
-        every cycle good, for ``game`` (which has the old goals)."""
+        every cycle good, for ``game`` (which has the old goals); ``waits``:
+        whether each node waits, for every id where that may have changed."""
         new = strategy.nodes
         m = len(new)
         old_nodes, preds, by_state = self.nodes, self.preds, self.by_state
@@ -1082,6 +1118,22 @@ class Baseline:
             for x in self.transes[v]:
                 preds[x].append(v)
             by_state.setdefault(tuple(new[v].state), []).append(v)
+        waiting, ranks = self.waiting, self.wait_ranks
+        for v in chain(waits, range(m, n_old)):
+            if v < n_old and waiting[v]:
+                mode, rank = old_nodes[v].mode, old_nodes[v].rgrad
+                count = ranks[mode]
+                count[rank] -= 1
+                if not count[rank]:
+                    del count[rank]
+                    if not count:
+                        del ranks[mode]
+        del waiting[m:]
+        waiting.extend(bytes(m - len(waiting)))
+        for v, w in waits.items():
+            waiting[v] = w
+            if w:
+                ranks.setdefault(new[v].mode, Counter())[new[v].rgrad] += 1
         self.nodes = list(new)
         self.goals = _goals(game)
         self.valid = True
@@ -1414,6 +1466,21 @@ def _changed_ids(new: list, old: list) -> list[int]:
     return out
 
 
+def _waiting(c: _Checker, v: int) -> bool:
+    """Node ``v`` has rgrad > 0 and an edge within its mode that does not
+    lower rgrad (of well-formed annotations: after annotation-range)."""
+    nodes = c.nodes
+    node = nodes[v]
+    rank, mode = node.rgrad, node.mode
+    if rank == 0:
+        return False
+    for w in c.succs[v]:
+        succ = nodes[w]
+        if succ.mode == mode and succ.rgrad >= rank:
+            return True
+    return False
+
+
 def _split(changed: list[int], old: list, new: list) -> tuple[list[int], dict[int, int]] | None:
     """The ``changed`` ids split into *rewritten* ones and *re-ranked* ones
     (id -> new rgrad - old rgrad), as ``_verify_shared`` defines them; None
@@ -1586,9 +1653,18 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
 
     sources = {v for v in order if c.good[v]}
     real = c.res
+    waits = floor = None
+    if base is not None and c.annotation and real.ok:
+        # The nodes whose waiting (Baseline) may differ from the old one's:
+        # changed ones, and those with a successor changed or gone.
+        redo = {v for v in changed if v < m}
+        redo.update(pointing)
+        redo.update(p for x in shift for p in base.preds[x] if p < m)
+        waits = {v: _waiting(c, v) for v in redo}
+        floor = base.floor({nodes[v].mode for v in sources}, old, nodes, waits, range(m, n_old))
     closed = False  # no bad cycle through the sources, reachable or not
     if c.annotation and real.ok:
-        clean, examined = _cycles_in_modes(c, sources)
+        clean, examined = _cycles_in_modes(c, sources, floor)
         where = f"objective on {examined} node(s), cycles within a mode"
         if clean:
             real.checks.append("objective")
@@ -1617,10 +1693,10 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     )
     # With the old automaton's every cycle good, so is the new one's: a
     # cycle without a touched node is an old one (see Baseline).
-    return real, ((changed, n_old) if base is not None and closed else None)
+    return real, ((changed, n_old, waits) if waits is not None and closed else None)
 
 
-def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:
+def _cycles_in_modes(c: _Checker, sources: set[int], floor: dict[int, int] | None = None) -> tuple[bool, int]:
     """(no bad cycle through ``sources`` as if every node were reachable,
     nodes searched), when the annotation holds on every edge.
 
@@ -1638,16 +1714,26 @@ def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:
     integer: annotation-range held), they hold no cycle at all and the SCCs are
     not computed: on a gridworld without waiting for the obstacle, the
     common case, that was half of this search.
+
+    ``floor``: per mode, the least rgrad of a node of the mode at rgrad > 0
+    with an edge that does not lower rgrad (none: no entry).  A cycle's node
+    of least rgrad is such a node, so no node below the floor lies on a
+    cycle, and the search stops there (on a gridworld, where the robot
+    waits for the obstacle, instead of at the mode's goal).
     """
     nodes, succs, good = c.nodes, c.succs, c.good
     inside = bytearray(len(nodes))
     keep: list[int] = []
     flat = False  # an edge out of a searched node whose rgrad does not decrease
+    nowhere = float("inf")
     for s in sources:
         src = nodes[s]
         if inside[s] or src.rgrad == 0:
             continue
         mode = src.mode
+        low = 1 if floor is None else floor.get(mode, nowhere)
+        if src.rgrad < low:
+            continue
         inside[s] = 1
         keep.append(s)
         stack = [s]
@@ -1658,7 +1744,7 @@ def _cycles_in_modes(c: _Checker, sources: set[int]) -> tuple[bool, int]:
                 node = nodes[w]
                 if node.rgrad >= rank:
                     flat = True
-                if not inside[w] and node.mode == mode and node.rgrad != 0 and good[w]:
+                if not inside[w] and node.mode == mode and node.rgrad >= low and good[w]:
                     inside[w] = 1
                     keep.append(w)
                     stack.append(w)

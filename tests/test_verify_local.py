@@ -14,7 +14,7 @@ import pytest
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
-from gr1patch.solver.patch import PatchSession, patch
+from gr1patch.solver.patch import PatchError, PatchSession, patch
 from gr1patch.solver.synth import synthesize
 from gr1patch.solver.automaton import Node, Strategy
 from gr1patch.solver import verify as verify_module
@@ -489,6 +489,7 @@ def same_facts(a: verify_module.Baseline, b: verify_module.Baseline) -> bool:
             and all(x is y for x, y in zip(a.nodes, b.nodes))
             and a.transes == b.transes and a.initial_flags == b.initial_flags
             and (a.edges, a.initial) == (b.edges, b.initial)
+            and a.waiting == b.waiting and a.wait_ranks == b.wait_ranks
             and [Counter(p) for p in a.preds] == [Counter(p) for p in b.preds]
             and {k: sorted(v) for k, v in a.by_state.items()} == {k: sorted(v) for k, v in b.by_state.items()})
 
@@ -579,3 +580,31 @@ def test_baseline_of_another_automaton_is_not_used(patched):
     r = verify_local(changed, other, new, region, original_game=game, baseline=base)
     assert r.ok and "baseline" not in r.checks[0]
     assert base.valid and base.nodes == list(new.nodes)
+
+
+def test_baseline_waiting_ranks_agree_with_a_rebuilt_one():
+    """The waiting nodes (rgrad > 0 and an edge in the mode not lowering it),
+    which bound the cycle search from below, stay those of the automaton
+    through a chain where the robot waits for the obstacle."""
+    world = gw.gridworld(4, 20, 0.3, 2)
+    text = gw.world_spec(world)
+    spec = parse_spec(text, "<world>")
+    game = compile_spec(spec)
+    session = PatchSession(game, synthesize(game).strategy)
+    session.prepare()
+    waited = 0
+    for k in range(6):
+        b = gw.block(world, session.strategy, 500 + k, spec_text=text, is_realizable=gw.solver_realizable)
+        try:
+            session.apply(parse_edc(b.edc_text, spec, f"<block {k}>"))
+        except PatchError:
+            continue
+        assert verify(session.game, session.strategy).ok
+        if session._baseline.valid:
+            fresh = verify_module.Baseline()
+            assert fresh.establish(session.game, session.strategy)
+            assert session._baseline.waiting == fresh.waiting
+            assert session._baseline.wait_ranks == fresh.wait_ranks
+            waited += any(fresh.waiting)
+        world, text = b.world, b.changed_spec_text
+    assert waited

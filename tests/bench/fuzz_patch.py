@@ -19,7 +19,10 @@ invalid strategy or raised an internal error.
 ``--mutate K`` also checks the incremental verifier: K random one-node
 mutations of each patched strategy, made as a patch makes changes (a
 fresh Node in place of the shared one), must get the same verdict from
-``verify_local`` as from the full ``verify``.
+``verify_local`` as from the full ``verify``, checked both without and with
+a ``Baseline`` of the old strategy (as a ``PatchSession`` checks its
+steps); where that check passes, the baseline it leaves must state what
+one rebuilt from the mutant would.
 
 ``--random K`` adds K random small specs (``tests/gen.py``'s
 ``random_spec``, seeded by ``--seed``; the realizable ones are kept), and
@@ -46,7 +49,7 @@ from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.patch import PatchError, patch
 from gr1patch.solver.realizability import realizable
 from gr1patch.solver.synth import Unrealizable, synthesize
-from gr1patch.solver.verify import verify, verify_local
+from gr1patch.solver.verify import Baseline, verify, verify_local
 from gr1patch.specs.families import arbiter, lift
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/, for gen
@@ -194,6 +197,19 @@ def mutant(rng: random.Random, strategy: Strategy) -> tuple[Strategy, str]:
     return out, f"{what} of node {v}: {n} -> {nodes[v] if v < len(nodes) else 'dropped'}"
 
 
+def _same_facts(base: Baseline, game, strategy: Strategy) -> bool:
+    """``base`` states what a Baseline rebuilt from ``strategy`` would."""
+    fresh = Baseline()
+    if not fresh.establish(game, strategy):
+        return False
+    return (all(a is b for a, b in zip(base.nodes, fresh.nodes)) and len(base.nodes) == len(fresh.nodes)
+            and base.transes == fresh.transes and base.initial_flags == fresh.initial_flags
+            and (base.edges, base.initial) == (fresh.edges, fresh.initial)
+            and [Counter(p) for p in base.preds] == [Counter(p) for p in fresh.preds]
+            and {k: sorted(v) for k, v in base.by_state.items()} == {k: sorted(v) for k, v in fresh.by_state.items()}
+            and base.waiting == fresh.waiting and base.wait_ranks == fresh.wait_ranks)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trials", type=int, default=1000)
@@ -264,13 +280,28 @@ def main(argv: list[str] | None = None) -> int:
                     how = ("shared nodes" if "kept as they were" in local.checks[0]
                            else "key matching" if local.checks[0].startswith("incremental") else "full")
                     counts[f"mutants {'accepted' if full else 'rejected'} by both ({how})"] += 1
+                base = Baseline()
+                if not base.establish(game, strategy):
+                    counts["mutants without a baseline (a bad unreachable cycle)"] += 1
+                    continue
+                local = verify_local(changed, strategy, bad, region, init=init, original_game=game, baseline=base)
+                used = "baseline" in local.checks[0]
+                if local.ok != full:
+                    counts["verify_local DISAGREED with verify"] += 1
+                    print("DISAGREED (baseline)", where, f"full {full}, local {local.ok}: {local.checks[0]}; {how}")
+                elif local.ok and base.valid and not _same_facts(base, changed, bad):
+                    counts["baseline WRONG after the check"] += 1
+                    print("BASELINE", where, how)
+                else:
+                    counts[f"mutants {'accepted' if full else 'rejected'} by both "
+                           f"({'with' if used else 'not using'} a baseline)"] += 1
     print(f"{args.trials} trials on {len(names)} specs, init {init.name}, seed {args.seed}, "
           f"1 to {args.commands} change(s) each, "
           f"{time.perf_counter() - t0:.0f} s")
     for what, n in sorted(counts.items()):
         print(f"  {n:6d}  {what}")
     bad = (counts["MISSED a realizable change"] + counts["INTERNAL error"] + counts["INVALID result"]
-           + counts["verify_local DISAGREED with verify"])
+           + counts["verify_local DISAGREED with verify"] + counts["baseline WRONG after the check"])
     return 1 if bad else 0
 
 
