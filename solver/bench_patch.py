@@ -7,7 +7,9 @@ visits with the 3x3 N around it, patched warm (compiled game in memory)
 through :class:`PatchSession` (the index is kept), twice: with
 ``check=False`` (the patch alone; the result is verified outside the timed
 region) and with ``check=True``, the default, which adds the incremental
-verification (``verify_local``).  Each run patches a fresh
+verification (``verify_local`` with the session's ``Baseline`` of the
+automaton, which ``prepare`` builds with the index: the one-time setup of
+an online session, not part of a step).  Each run patches a fresh
 session on the nominal strategy and a copy of the compiled game with
 empty memos, so every run does the same work, none of it cached by an
 earlier run; the runs go round-robin over the sizes and blocks (all set up
@@ -95,7 +97,8 @@ def _timed_step(game: Game, nominal: Strategy, changes: EdgeChanges,
                 check: bool = False) -> tuple[float, PatchReport, PatchSession]:
     # The session never changes the strategy it is given, so every run
     # starts from ``nominal`` itself; the index (the session's own copy of
-    # the automaton) is built outside the timed step.  A copy made here
+    # the automaton) and the verifier's Baseline of it are built outside
+    # the timed step.  A copy made here
     # would be freed inside the timed step when the first apply replaces
     # it: O(nodes) of deallocation, not patch work.  The game is a copy
     # with empty memos (same BDDs): a run must not reuse the cubes an
@@ -157,5 +160,5 @@ def format_report(results: list[SizeResult]) -> str:
     lines.append("ratio: median warm patch step / the first size's; per block the median of the runs, "
                  "then the median over the blocks; the runs go round-robin over sizes and blocks.")
     lines.append("check on: PatchSession.apply's default, the patch and its incremental verification "
-                 "(verify_local); check off: the patch alone.")
+                 "(verify_local, with the session's Baseline built by prepare); check off: the patch alone.")
     return "\n".join(lines) + "\n"

@@ -784,7 +784,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
         t0 = time.perf_counter()
         if check == "full":
             if baseline is not None:
-                baseline.clear()
+                baseline.valid = False  # (freed when next rebuilt: O(nodes), not this step's work)
             v = verify(changed, result, init=init, progress=progress)
         elif check == "local":
             v = verify_local(changed, strategy, result, local.region, init=init, original_game=game,
@@ -797,7 +797,7 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
         if not v.ok:
             raise AssertionError("internal error: the patched strategy does not verify:\n" + v.report(result))
     elif baseline is not None:
-        baseline.clear()  # nothing established about the result
+        baseline.valid = False  # nothing established about the result (freed when next rebuilt)
     report.timings["total"] = time.perf_counter() - t_start
     return result, changed, report
 
@@ -1502,8 +1502,10 @@ class PatchSession:
     The online use of the paper's robot: obstacles appear one after another
     and each patch starts from the previous result, without recompiling.
     The session keeps the node index (state -> nodes, predecessors) across
-    patches and edits its own copy of the automaton in place, so a patch
-    step costs what it touches, not the automaton's size.  ``strategy`` is
+    patches and edits its own copy of the automaton in place, and keeps
+    what each step's check established (the verifier's ``Baseline``, which
+    the next check starts from), so a patch step and its check cost what
+    they touch, not the automaton's size.  ``strategy`` is
     the current strategy (ids 0..N-1, reachable nodes only); its node list
     is the session's own and changes with the next ``apply`` (copy the list
     to keep it: the Node objects in it are never changed, a patch replaces

@@ -51,6 +51,8 @@ Loops run over automaton nodes and edges only, never over the state space.
 ``verify_local`` is the incremental variant used after a patch: the same
 checks (shared code, ``_Checker``) on the nodes and edges the patch can
 have changed; its docstring states the precondition and why it suffices.
+A ``Baseline`` carries what one such check established to the next one
+(a ``PatchSession``'s steps), so that the next costs what its patch changed.
 """
 
 from __future__ import annotations
