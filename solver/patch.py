@@ -1568,7 +1568,10 @@ class PatchSession:
         """
         self.prepare()
         index = self._index
-        before = Strategy(self.strategy.env, self.strategy.sys, list(index.nodes), self.strategy.extra)
+        # The Baseline's snapshot of the node list, when it has one, is a
+        # copy of it already (and the check then knows it by identity).
+        nodes = self._baseline.nodes if self._baseline.valid else list(index.nodes)
+        before = Strategy(self.strategy.env, self.strategy.sys, nodes, self.strategy.extra)
         index.owned = set()
         try:
             strategy, game, report = _patch(self.game, before, index, changes, max_grow, self.init, check,

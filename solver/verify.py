@@ -1007,7 +1007,8 @@ class Baseline:
         """The facts are those of ``strategy`` (its very Node objects) for ``game``'s goals."""
         nodes = strategy.nodes
         return (self.valid and len(nodes) == len(self.nodes) and self.goals[0] is game.bdd
-                and self.goals == _goals(game) and not any(map(operator.is_not, nodes, self.nodes)))
+                and self.goals == _goals(game)
+                and (nodes is self.nodes or not any(map(operator.is_not, nodes, self.nodes))))
 
     def clear(self) -> None:
         self.valid = False
