@@ -1569,6 +1569,15 @@ def _verify_shared(c: _Checker, old: list, region: Any, moved: list[int], touche
     checked only on cycles through touched nodes.  It is first run as if
     every node were reachable (a superset, so a pass is a pass) and, only if
     that finds a bad cycle, again on the reachable part.
+
+    With ``base``, a Baseline of ``old``: the nodes pointing at a rewritten
+    or gone id are found among its old predecessors (a node that is not
+    rewritten has its old successor list), N's nodes by its ids per state,
+    the old unreachable ids need no re-check (no cycle of ``old`` is bad,
+    reachable or not), and the cycle search stops below each mode's least
+    waiting rank (``Baseline.floor``).  Returns the result and, when the
+    search as if every node were reachable found no bad cycle, what
+    ``Baseline.advance`` needs (else None in its place).
     """
     new = c.nodes
     m, n_old = len(new), len(old)
