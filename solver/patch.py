@@ -1563,8 +1563,9 @@ class PatchSession:
 
         ``check`` and ``progress`` as for :func:`patch`.  The node objects
         are copied on write during the patch, so the previous automaton
-        stays intact (a list copy, no node copies) for ``verify_local`` and
-        for the way back after an internal error.
+        stays intact (a list copy, no node copies, or the Baseline's own
+        snapshot of the list) for ``verify_local`` and for the way back
+        after an internal error.
         """
         self.prepare()
         index = self._index
