@@ -1494,12 +1494,13 @@ def _split(changed: list[int], old: list, new: list) -> tuple[list[int], dict[in
     for v in changed:
         if v < n_old:
             a, b = old[v], new[v]
-            # (_exact: a state of True or 1.0 where the old one has 1 is equal,
-            # but fails the domain check, so it must be re-checked)
-            if (a.state == b.state and _exact(b.state) and a.mode == b.mode and a.initial == b.initial
-                    and a.trans == b.trans):
+            # (_exact and the types: a value of 1.0 where the old one has 1 is
+            # equal, but fails a check the old value passed, so it must be
+            # re-checked)
+            if (a.state == b.state and _exact(b.state) and a.mode == b.mode and type(a.mode) is type(b.mode)
+                    and a.initial == b.initial and a.trans == b.trans and _exact(b.trans)):
                 ra, rb = a.rgrad, b.rgrad
-                if ra == rb:
+                if ra == rb and type(ra) is type(rb):
                     continue
                 if type(ra) is int and type(rb) is int and rb >= 0 and (ra == 0) == (rb == 0):
                     shift[v] = rb - ra

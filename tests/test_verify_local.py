@@ -608,3 +608,27 @@ def test_baseline_waiting_ranks_agree_with_a_rebuilt_one():
             waited += any(fresh.waiting)
         world, text = b.world, b.changed_spec_text
     assert waited
+
+
+@pytest.mark.parametrize("field", ["mode", "rgrad", "trans"])
+@pytest.mark.parametrize("with_baseline", [False, True])
+def test_node_equal_to_the_old_one_but_for_a_float_is_rechecked(patched, field, with_baseline):
+    """A fresh Node equal (==) to the old one at its id, but holding 1.0
+    where the old holds 1 (a mode, a rank, a successor id), fails the full
+    verify; it must not pass as the old node kept (it used to, and with a
+    Baseline the float id even raised)."""
+    game, changed, old, new0, region = patched
+    inside = set(in_region(patched, new0))
+    v = next(i for i, (a, b) in enumerate(zip(new0.nodes, old.nodes))
+             if a is b and i not in inside and a.rgrad > 0 and a.trans)
+    n = new0.nodes[v]
+    new = Strategy(new0.env, new0.sys, list(new0.nodes))
+    new.nodes[v] = Node(n.state, float(n.mode) if field == "mode" else n.mode,
+                        float(n.rgrad) if field == "rgrad" else n.rgrad, n.initial,
+                        [float(n.trans[0])] + n.trans[1:] if field == "trans" else list(n.trans))
+    assert not verify(changed, new).ok
+    base = verify_module.Baseline()
+    if with_baseline:
+        assert base.establish(game, old)
+    r = verify_local(changed, old, new, region, original_game=game, baseline=base if with_baseline else None)
+    assert not r.ok and r.kinds() == verify(changed, new).kinds()
