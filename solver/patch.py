@@ -1533,6 +1533,10 @@ class PatchSession:
         self.reports: list[PatchReport] = []
         self._index: _Index | None = None
         self._baseline = Baseline()
+        # ``strategy``'s ranks are the session's own, already spread by
+        # RANK_SPACING (once a step changed it; also after the way back from
+        # an internal error, whose ``before`` is the session's list).
+        self._spaced = False
 
     def prepare(self) -> None:
         """Build the session's own copy of the automaton and its index, and
@@ -1544,7 +1548,7 @@ class PatchSession:
         everywhere in the session."""
         if self._index is None:
             s = self.strategy
-            k = RANK_SPACING
+            k = 1 if self._spaced else RANK_SPACING
             copy = Strategy(s.env, s.sys, [Node(n.state, n.mode, k * n.rgrad if n.rgrad > 0 else n.rgrad,
                                                 n.initial, list(n.trans)) for n in s.nodes], dict(s.extra))
             self._index = _Index(copy, own=True)
@@ -1591,6 +1595,8 @@ class PatchSession:
             index.owned = None
         if report.unchanged:
             strategy = self.strategy
+        else:
+            self._spaced = True
         self.game, self.strategy = game, strategy
         self.reports.append(report)
         return report

@@ -273,6 +273,10 @@ def test_session_unchanged_after_an_internal_error(monkeypatch, check):
     assert session.game is changed
     assert [(n.state, n.mode, n.rgrad, n.initial, list(n.trans)) for n in session.strategy.nodes] == snapshot
     monkeypatch.setattr(patch_module, "_compact", real)
+    # The index rebuilt from the strategy kept its (already spaced) ranks:
+    # they used to grow by RANK_SPACING at every such rebuild.
+    session.prepare()
+    assert [n.rgrad for n in session._index.nodes] == [rank for _, _, rank, _, _ in snapshot]
     session.apply(nxt, check=check)
     assert verify(session.game, session.strategy).ok
 
