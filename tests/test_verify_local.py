@@ -494,17 +494,23 @@ def same_facts(a: verify_module.Baseline, b: verify_module.Baseline) -> bool:
             and {k: sorted(v) for k, v in a.by_state.items()} == {k: sorted(v) for k, v in b.by_state.items()})
 
 
-def test_baseline_follows_a_session_chain():
-    """Through a chain of new obstacles on a PatchSession, each step's check
-    takes the old automaton's facts from the session's baseline (no pass
-    over all nodes), every result passes the full verify, and the baseline
-    the steps leave states what one rebuilt from the result would."""
-    world = gw.gridworld(6, 20, 0.1, 0)
+def world_session(rows: int, cols: int, density: float, seed: int):
+    """A random gridworld, its spec, and a prepared PatchSession on its nominal strategy."""
+    world = gw.gridworld(rows, cols, density, seed)
     text = gw.world_spec(world)
     spec = parse_spec(text, "<world>")
     game = compile_spec(spec)
     session = PatchSession(game, synthesize(game).strategy)
     session.prepare()
+    return world, text, spec, session
+
+
+def test_baseline_follows_a_session_chain():
+    """Through a chain of new obstacles on a PatchSession, each step's check
+    takes the old automaton's facts from the session's baseline (no pass
+    over all nodes), every result passes the full verify, and the baseline
+    the steps leave states what one rebuilt from the result would."""
+    world, text, spec, session = world_session(6, 20, 0.1, 0)
     assert len(session.strategy.nodes) >= verify_module.LOCAL_CHECK_FROM
     assert session._baseline.valid
     used = 0
@@ -586,12 +592,7 @@ def test_baseline_waiting_ranks_agree_with_a_rebuilt_one():
     """The waiting nodes (rgrad > 0 and an edge in the mode not lowering it),
     which bound the cycle search from below, stay those of the automaton
     through a chain where the robot waits for the obstacle."""
-    world = gw.gridworld(4, 20, 0.3, 2)
-    text = gw.world_spec(world)
-    spec = parse_spec(text, "<world>")
-    game = compile_spec(spec)
-    session = PatchSession(game, synthesize(game).strategy)
-    session.prepare()
+    world, text, spec, session = world_session(4, 20, 0.3, 2)
     waited = 0
     for k in range(6):
         b = gw.block(world, session.strategy, 500 + k, spec_text=text, is_realizable=gw.solver_realizable)
