@@ -344,6 +344,17 @@ def session_second_block():
     return original, session.game, before, session.strategy, region
 
 
+def fresh_mutant(rng, strategy: Strategy) -> tuple[Strategy, int, str]:
+    """``strategy`` with one random node mutated (``mutate``) on a fresh Node
+    put in place of the shared one, as a patch changes nodes; the node's id
+    and what was changed."""
+    new = Strategy(strategy.env, strategy.sys, list(strategy.nodes))
+    v = rng.randrange(len(new.nodes))
+    n = new.nodes[v]
+    new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
+    return new, v, mutate(rng, new, v)
+
+
 @pytest.mark.parametrize("fixture", ["patched", "session_second_block"])
 @pytest.mark.parametrize("seed", range(4))
 def test_random_mutations_of_shared_nodes_agree_with_full_verify(request, fixture, seed):
@@ -358,11 +369,7 @@ def test_random_mutations_of_shared_nodes_agree_with_full_verify(request, fixtur
     game, changed, old, new0, region = patched
     assert sum(a is b for a, b in zip(new0.nodes, old.nodes)) > len(new0.nodes) // 2
     for _ in range(20):
-        new = Strategy(new0.env, new0.sys, list(new0.nodes))
-        v = rng.randrange(len(new.nodes))
-        n = new.nodes[v]
-        new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
-        what = mutate(rng, new, v)
+        new, v, what = fresh_mutant(rng, new0)
         full = verify(changed, new)
         r = local(patched, new)
         assert "kept as they were" in r.checks[0], r.checks[0]
@@ -537,11 +544,7 @@ def test_random_mutations_checked_with_a_baseline_agree_with_full_verify(session
     rng = random.Random(200 + seed)
     original, changed, old, new0, region = session_second_block
     for _ in range(20):
-        new = Strategy(new0.env, new0.sys, list(new0.nodes))
-        v = rng.randrange(len(new.nodes))
-        n = new.nodes[v]
-        new.nodes[v] = Node(n.state, n.mode, n.rgrad, n.initial, list(n.trans))
-        what = mutate(rng, new, v)
+        new, v, what = fresh_mutant(rng, new0)
         base = verify_module.Baseline()
         assert base.establish(original, old)
         full = verify(changed, new)
