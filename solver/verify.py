@@ -1016,11 +1016,18 @@ class Baseline:
         self.by_state, self.sys_tables, self.env_tables = {}, [], []
         self.waiting, self.wait_ranks = bytearray(), {}
 
-    def establish(self, game: Any, strategy: Strategy) -> bool:
+    def establish(self, game: Any, strategy: Strategy, annotated: bool = True) -> bool:
         """Rebuild the facts from ``strategy`` (which passed ``verify`` for
-        ``game``); False, and cleared, when some cycle of it is bad."""
+        ``game``, with Definition 1 if ``annotated``); False, and cleared,
+        when some cycle of it is bad.
+
+        With Definition 1 holding on every edge, every bad cycle passes
+        through a waiting node (its node of least rgrad, see
+        ``_cycles_in_modes``), so the search starts from those only: on a
+        1024x1024 gridworld's 521,505 nodes, the few next to the obstacle's
+        square.  Otherwise the SCCs of the whole automaton are searched."""
         self.clear()
-        c = _Checker(game, strategy, InitMode.ALL_ENV_EXIST_SYS_INIT, annotation=False)
+        c = _Checker(game, strategy, InitMode.ALL_ENV_EXIST_SYS_INIT, annotation=annotated)
         if not c.variables():
             return False
         n = len(strategy.nodes)
@@ -1029,9 +1036,18 @@ class Baseline:
         c.annotation_range(range(n))  # (waiting compares ranks)
         if not c.res.ok:
             return False
-        c.objective(range(n))  # every node taken as reachable
-        if not c.res.ok:
-            return False
+        waiting = [v for v in range(n) if _waiting(c, v)]
+        if annotated:
+            floor: dict[int, int] = {}
+            for v in waiting:
+                node = c.nodes[v]
+                floor[node.mode] = min(floor.get(node.mode, node.rgrad), node.rgrad)
+            if not _cycles_in_modes(c, set(waiting), floor)[0]:
+                return False
+        else:
+            c.objective(range(n))  # every node taken as reachable
+            if not c.res.ok:
+                return False
         self.nodes = list(strategy.nodes)
         self.goals = _goals(game)
         self.transes, self.initial_flags = c.transes, c.initial_flags
@@ -1045,11 +1061,10 @@ class Baseline:
             by_state.setdefault(tuple(node.state), []).append(v)
         self.preds, self.by_state = preds, by_state
         self.waiting = bytearray(n)
-        for v in range(n):
-            if _waiting(c, v):
-                self.waiting[v] = 1
-                node = self.nodes[v]
-                self.wait_ranks.setdefault(node.mode, Counter())[node.rgrad] += 1
+        for v in waiting:
+            self.waiting[v] = 1
+            node = self.nodes[v]
+            self.wait_ranks.setdefault(node.mode, Counter())[node.rgrad] += 1
         self.valid = True
         return True
 
@@ -1292,7 +1307,7 @@ def verify_local(
         elif step is not None:
             baseline.advance(changed_game, new_strategy, *step)
         else:
-            baseline.establish(changed_game, new_strategy)
+            baseline.establish(changed_game, new_strategy, annotation)
     return res
 
 

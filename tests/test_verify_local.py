@@ -559,18 +559,20 @@ def test_random_mutations_checked_with_a_baseline_agree_with_full_verify(session
             assert not base.valid
 
 
-def test_baseline_not_taken_for_an_automaton_with_a_bad_unreachable_cycle():
+@pytest.mark.parametrize("annotated", [True, False])
+def test_baseline_not_taken_for_an_automaton_with_a_bad_unreachable_cycle(annotated):
     """The baseline states that every cycle is good, reachable or not; an
     automaton with a losing cycle nothing reaches passes ``verify`` but gets
-    no baseline, and the next check looks at the old unreachable nodes
-    again (and finds the cycle once an edge reaches it)."""
+    no baseline (found from the cycle's waiting node when Definition 1 holds,
+    by the SCCs otherwise), and the next check looks at the old unreachable
+    nodes again (and finds the cycle once an edge reaches it)."""
     game = compile_spec(parse_spec(HIDDEN, "<hidden>"))
     u1, u2, u3 = Node((0, 1), 0, 3, False, [3]), Node((1, 2), 0, 2, False, [4]), Node((0, 3), 0, 1, False, [2])
     old = Strategy([("e", None)], [("x", (0, 4))], [
         Node((0, 0), 0, 1, True, [1]), Node((0, 4), 0, 0, False, [0]), u1, u2, u3])
     assert verify(game, old).ok
     base = verify_module.Baseline()
-    assert not base.establish(game, old) and not base.valid
+    assert not base.establish(game, old, annotated) and not base.valid
     new = Strategy(old.env, old.sys, list(old.nodes))
     new.nodes[0] = Node((0, 0), 0, 4, True, [2])
     r = verify_local(game, old, new, game.state_cube((0, 0)), original_game=game, baseline=base)
