@@ -663,6 +663,12 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
     changed = apply_changes(game, changes)
     region_states = list(dict.fromkeys(changes.neighbourhood))
     region = c.states_bdd(region_states) & game.care
+    # The check's N: the .edc's, which holds every state whose moves the
+    # changes alter (verify_local's precondition).  The nodes the patch
+    # rewrote in a grown N are re-checked as rewritten; the others there
+    # kept their state, mode, moves and annotation, so looking at them again
+    # (thousands after ten growth steps on a 1024x1024 world) proves nothing new.
+    given = region
     report.n_states_initial = game.count(region)
     report.timings["setup"] = time.perf_counter() - t_setup
 
@@ -787,10 +793,10 @@ def _patch_body(game, strategy, index, changes, max_grow, init, check, t_start, 
                 baseline.valid = False  # (freed when next rebuilt: O(nodes), not this step's work)
             v = verify(changed, result, init=init, progress=progress)
         elif check == "local":
-            v = verify_local(changed, strategy, result, local.region, init=init, original_game=game,
+            v = verify_local(changed, strategy, result, given, init=init, original_game=game,
                              progress=progress, baseline=baseline)
         else:
-            v = verify_patch(changed, strategy, result, local.region, init=init, original_game=game,
+            v = verify_patch(changed, strategy, result, given, init=init, original_game=game,
                              progress=progress, baseline=baseline)
         report.timings["verify"] = time.perf_counter() - t0
         report.check = "full" if check == "full" else v.checks[0]

@@ -6,6 +6,7 @@ failures (unrealizable changed game, --max-grow)."""
 from __future__ import annotations
 
 import gc
+import re
 from pathlib import Path
 
 import pytest
@@ -13,12 +14,12 @@ import pytest
 from gr1patch.compiler import compile_spec
 from gr1patch.grammar import parse_edc, parse_spec
 from gr1patch.grammar.ast import InitMode
-from gr1patch.solver.changes import apply_changes
+from gr1patch.solver.changes import apply_changes, neighbourhood_bdd
 from gr1patch.solver.formats import read_strategy, write_json
 from gr1patch.solver.patch import PatchError, PatchSession, patch
 from gr1patch.solver.realizability import realizable
 from gr1patch.solver.synth import synthesize
-from gr1patch.solver.verify import verify
+from gr1patch.solver.verify import _nodes_in, verify
 from gr1patch.specs import example_path, families
 from gr1patch.specs import gridworld as gw
 from test_explicit import PARTWIN  # gr1c's trivial_partwin.spc
@@ -173,8 +174,14 @@ def test_chain_of_blocks_through_session():
     for k in range(CHAIN_LENGTH):
         b = gw.block(world, session.strategy, 100 + k, spec_text=text, is_realizable=gw.solver_realizable)
         changes = parse_edc(b.edc_text, spec, f"<block {k}>")
+        before = session.game
         report = session.apply(changes)
         grown += report.grow_steps > 0
+        if report.grow_steps and report.check.startswith("incremental"):
+            # The check re-checks the nodes in the .edc's N, not in the grown one.
+            given = int(re.search(r"\((\d+) in the N given\)", report.check).group(1))
+            region = neighbourhood_bdd(before, changes) & before.care
+            assert given == len(_nodes_in(session.game, region, session.strategy)), report.check
         v = verify(session.game, session.strategy)
         assert v.ok, f"block {k} at {b.cell}:\n" + v.report(session.strategy)
         blocked = set(b.world.robot_blocked)
